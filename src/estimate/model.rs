@@ -3,10 +3,16 @@
 //! The models ship in the repository (`models/`, Apache-2.0, see `models/README.md`) and are
 //! compiled into the library, so the binary needs no files at run time and never downloads
 //! anything. [`ModelPaths`] overrides any of them with a file (e.g. a newer conversion).
+//!
+//! The runtime is behind the default cargo feature `onnx`. A build without it (the fuzz crate,
+//! quick builds of the codec and player) keeps the whole estimation API and the seed's image
+//! processing, but [`Net::load`] reports [`EstimateError::Model`] naming the missing feature.
 
 use std::path::{Path, PathBuf};
+#[cfg(feature = "onnx")]
 use std::sync::Arc;
 
+#[cfg(feature = "onnx")]
 use tract_onnx::prelude::*;
 
 use super::EstimateError;
@@ -45,9 +51,11 @@ impl ModelPaths {
 #[derive(Clone)]
 pub struct Net {
     name: &'static str,
+    #[cfg(feature = "onnx")]
     plan: Arc<TypedRunnableModel>,
     side: usize,
     /// The converted file takes NCHW (else NHWC, TFLite's layout).
+    #[cfg_attr(not(feature = "onnx"), allow(dead_code))]
     nchw: bool,
 }
 
@@ -58,7 +66,17 @@ impl std::fmt::Debug for Net {
 }
 
 impl Net {
+    /// Without the `onnx` feature there is no runtime: every load fails with a clear message.
+    #[cfg(not(feature = "onnx"))]
+    pub fn load(name: &'static str, _builtin: &[u8], _path: Option<&Path>, _side: usize) -> Result<Net, EstimateError> {
+        Err(EstimateError::Model {
+            name,
+            reason: "this build of fba has no ONNX runtime (rebuild with the default `onnx` cargo feature)".into(),
+        })
+    }
+
     /// Load `path` if given, else the built-in bytes; the input is fixed to 1 x side x side x 3.
+    #[cfg(feature = "onnx")]
     pub fn load(name: &'static str, builtin: &[u8], path: Option<&Path>, side: usize) -> Result<Net, EstimateError> {
         let err = |e: TractError| EstimateError::Model { name, reason: format!("{e:#}") };
         let bytes;
@@ -91,7 +109,14 @@ impl Net {
         self.side
     }
 
+    /// Without the `onnx` feature a `Net` cannot be built, so this is never reached.
+    #[cfg(not(feature = "onnx"))]
+    pub fn run(&self, _input: Vec<f32>) -> Result<Vec<Vec<f32>>, EstimateError> {
+        Err(EstimateError::Model { name: self.name, reason: "no ONNX runtime in this build".into() })
+    }
+
     /// Run on one NHWC input; every output flattened, in the model's output order.
+    #[cfg(feature = "onnx")]
     pub fn run(&self, input: Vec<f32>) -> Result<Vec<Vec<f32>>, EstimateError> {
         let name = self.name;
         let err = |e: TractError| EstimateError::Model { name, reason: format!("{e:#}") };
