@@ -4,7 +4,7 @@
 
 use super::arith::{ArithEncoder, SegmentEnd};
 use super::bits::BitWriter;
-use super::encode::symbol_check;
+use super::encode::{symbol_check, Schedule};
 use super::error::EncodeError;
 use super::model::{AdaptiveModel, Uniform};
 use super::quant::{self, MAX_RANGE_CODE};
@@ -47,17 +47,20 @@ pub fn group_masks(mask: &[bool], choice: MaskTypeChoice) -> [GroupMask; NUM_BAP
     groups
 }
 
-fn step(settings: &EncoderSettings, i: usize) -> i32 {
-    let scale = BAP_PRED_SCALE.get(usize::from(settings.bap_quant)).copied().unwrap_or(0);
+fn step(settings: &EncoderSettings, bap_quant: u8, i: usize) -> i32 {
+    let scale = BAP_PRED_SCALE.get(usize::from(bap_quant)).copied().unwrap_or(0);
     BAPS.get(i).map_or(0, |b| b.bqp(settings.bqp_table)) * scale
 }
 
-/// Closed-loop quantisation of every body frame (§1.6.4).
+/// Closed-loop quantisation of every body frame (§1.6.4); `quants` holds the bap_quant in
+/// force at each frame (the settings' value where it is shorter).
 pub fn plan(
     seq: &BapSequence,
     settings: &EncoderSettings,
     intra_flags: &[bool],
+    quants: &[u8],
 ) -> Result<Vec<PlannedBody>, EncodeError> {
+    let mut bap_quant = settings.bap_quant;
     let mut rec = vec![0i32; NUM_BAPS];
     let mut out = Vec::with_capacity(seq.frames.len());
     for (k, f) in seq.frames.iter().enumerate() {
@@ -65,6 +68,9 @@ pub fn plan(
             return Err(EncodeError::Setting(format!("BAP frame {k} does not have {NUM_BAPS} entries")));
         }
         let intra = intra_flags.get(k).copied().unwrap_or(true);
+        if intra {
+            bap_quant = quants.get(k).copied().unwrap_or(settings.bap_quant);
+        }
         let groups = group_masks(&f.mask, settings.mask_types);
         let mut p = PlannedBody { intra, groups, levels: vec![0; NUM_BAPS], rec: BapFrame::new(f.number) };
         p.rec.mask.clone_from(&f.mask);
@@ -72,7 +78,7 @@ pub fn plan(
             if !f.mask[i] {
                 continue;
             }
-            let st = step(settings, i);
+            let st = step(settings, bap_quant, i);
             let d = if intra { i64::from(f.values[i]) } else { i64::from(f.values[i]) - i64::from(rec[i]) };
             let bad = || EncodeError::InvalidValue {
                 frame: k,
@@ -95,16 +101,19 @@ pub fn plan(
 }
 
 /// Codes (I max, I min, P max, P min) per BAP for every body I frame.
-pub fn choose_ranges(
+pub(crate) fn choose_ranges(
     seq: &BapSequence,
     plan: &[PlannedBody],
     settings: &EncoderSettings,
+    sched: &Schedule,
 ) -> Result<Vec<Option<Vec<[u8; 4]>>>, EncodeError> {
-    let pred = BAP_PRED_SCALE.get(usize::from(settings.bap_quant)).copied().unwrap_or(1);
-    let scaler = if pred == 0 { 1 } else { pred };
     let mut out = vec![None; plan.len()];
     let mut k = 0;
     while k < plan.len() {
+        let bap_quant = sched.bap_quant.get(k).copied().unwrap_or(settings.bap_quant);
+        let pred = BAP_PRED_SCALE.get(usize::from(bap_quant)).copied().unwrap_or(1);
+        let scaler = if pred == 0 { 1 } else { pred };
+        let given = sched.bap_codes.get(k).and_then(|c| c.as_ref());
         let end = (k + 1..plan.len()).find(|&j| plan[j].intra).unwrap_or(plan.len());
         let mut need = vec![[(0i32, k); 4]; NUM_BAPS];
         for (j, p) in plan.iter().enumerate().take(end).skip(k) {
@@ -127,17 +136,21 @@ pub fn choose_ranges(
             for b in 0..4 {
                 let (mag, j) = need[i][b];
                 let tight = quant::code_for_levels(mag, scaler);
-                let code = match (settings.ranges, tight) {
+                let (choice, widen) = match given.and_then(|g| g.get(i)) {
+                    Some(g) => (RangeChoice::Fixed(g[b]), false),
+                    None => (settings.ranges, settings.auto_widen),
+                };
+                let code = match (choice, tight) {
                     (RangeChoice::Fixed(c), Some(t)) if t <= c => Some(c),
-                    (RangeChoice::Fixed(_), Some(t)) if settings.auto_widen => Some(t),
+                    (RangeChoice::Fixed(_), Some(t)) if widen => Some(t),
                     (RangeChoice::Tightest, Some(t)) => Some(t),
                     _ => None,
                 };
                 codes[i][b] = match code {
                     Some(c) => c,
                     None => {
-                        let c = match settings.ranges {
-                            RangeChoice::Fixed(c) if !settings.auto_widen => c,
+                        let c = match choice {
+                            RangeChoice::Fixed(c) if !widen => c,
                             _ => MAX_RANGE_CODE,
                         };
                         let lim = quant::range_limit(c, scaler);
@@ -177,6 +190,7 @@ pub fn emit<M: AdaptiveModel>(
     settings: &EncoderSettings,
     k: usize,
     p: &PlannedBody,
+    bap_quant: u8,
 ) -> Result<(), EncodeError> {
     if p.intra {
         let codes = codes
@@ -184,7 +198,7 @@ pub fn emit<M: AdaptiveModel>(
             .and_then(|c| c.as_ref())
             .ok_or_else(|| EncodeError::Setting(format!("internal: no BAP ranges for I frame {k}")))?;
         let h = BodyIntraHeader {
-            bap_quant: settings.bap_quant,
+            bap_quant,
             groups: p.groups,
             gender: settings.gender,
             coding_type: PREDICTIVE_CODING_TYPE,
@@ -192,7 +206,7 @@ pub fn emit<M: AdaptiveModel>(
             ranges: [None, None, None, None],
         };
         h.write(w);
-        body.bap_quant = i32::from(settings.bap_quant);
+        body.bap_quant = i32::from(bap_quant);
         body.mask.clone_from(&p.rec.mask);
         for b in 0..4 {
             let block: Vec<u8> = codes.iter().map(|c| c[b]).collect();

@@ -14,7 +14,7 @@ use super::bits::{peek_position, BitWriter};
 use super::error::EncodeError;
 use super::model::{AdaptiveModel, CumTable, FenwickModel, Uniform};
 use super::quant::{self, MAX_RANGE_CODE};
-use super::settings::{EncoderSettings, HazardPolicy, MaskTypeChoice, RangeChoice};
+use super::settings::{EncoderSettings, FrameControl, HazardPolicy, MaskTypeChoice, RangeChoice};
 use super::state::{BodyState, FaceState, EXPRESSION_FIELDS, MAX_EXPRESSION, MAX_VISEME, VISEME_FIELDS};
 use super::syntax::{
     is_plane_start_code, FaceIntraHeader, FrameRate, GroupMask, MaskType, PlaneHeader, RangeBlock, Timing,
@@ -137,6 +137,18 @@ pub fn encode_fba_with<M: AdaptiveModel>(
     body: Option<&BapSequence>,
     settings: &EncoderSettings,
 ) -> Result<Encoded, EncodeError> {
+    encode_fba_controlled::<M>(face, body, settings, &[])
+}
+
+/// [`encode_fba_with`] with the I/P decision, quantisers, range codes and timing fields of
+/// every frame given by `controls` (one per frame; an EPF run, see [`super::epf`]). An empty
+/// slice decides everything from `settings`.
+pub fn encode_fba_controlled<M: AdaptiveModel>(
+    face: Option<&FapSequence>,
+    body: Option<&BapSequence>,
+    settings: &EncoderSettings,
+    controls: &[FrameControl],
+) -> Result<Encoded, EncodeError> {
     if settings.fap_quant > 31 || settings.bap_quant > 31 {
         return Err(EncodeError::Setting(format!(
             "fap_quant {} / bap_quant {} not in 0..=31",
@@ -159,23 +171,42 @@ pub fn encode_fba_with<M: AdaptiveModel>(
     if face.is_none() && body.is_some() && rate.seconds != 0 {
         warnings.push("a visage decoder ignores the fraction of a body-only frame rate (VQ-29)".into());
     }
-    let numbers: Vec<u32> = (0..n)
+    if !controls.is_empty() && controls.len() != n {
+        return Err(EncodeError::Setting(format!("{} frame controls for {n} frames", controls.len())));
+    }
+    let mut numbers: Vec<u32> = (0..n)
         .map(|k| face_seq.frames.get(k).map(|f| f.number).or(body_seq.frames.get(k).map(|f| f.number)).unwrap_or(0))
         .collect();
-    let skips = skips(&numbers, settings)?;
+    let skips = if controls.is_empty() {
+        skips(&numbers, settings)?
+    } else {
+        // Controlled timing: the decoder's frame count is the running sum of the skips.
+        let s: Vec<u32> = controls.iter().map(|c| c.timing.and_then(|t| t.skip).unwrap_or(0)).collect();
+        let mut next = 0u32;
+        for (num, &skip) in numbers.iter_mut().zip(&s) {
+            *num = next;
+            next = next.saturating_add(1).saturating_add(skip);
+        }
+        s
+    };
 
     let mut forced = BTreeSet::new();
     let mut start_codes = BTreeSet::new();
     let mut round = 0;
     loop {
-        let intra = intra_flags(face_seq, body_seq, n, settings, &forced);
-        let mut plan = plan(face_seq, settings, &intra)?;
-        let mut bplan = super::body::plan(body_seq, settings, &intra)?;
-        renumber(&mut plan, &mut bplan, &numbers, settings);
-        let codes = choose_ranges(face_seq, &plan, settings)?;
-        let bcodes = super::body::choose_ranges(body_seq, &bplan, settings)?;
+        let intra = if controls.is_empty() {
+            intra_flags(face_seq, body_seq, n, settings, &forced)
+        } else {
+            controlled_intra_flags(face_seq, body_seq, settings, controls, &forced)?
+        };
+        let sched = Schedule::new(settings, controls, &intra)?;
+        let mut plan = plan_scheduled(face_seq, settings, &intra, &sched.fap_quant)?;
+        let mut bplan = super::body::plan(body_seq, settings, &intra, &sched.bap_quant)?;
+        renumber(&mut plan, &mut bplan, &numbers, settings.skips_from_numbers || !controls.is_empty());
+        let codes = choose_ranges_scheduled(face_seq, &plan, settings, &sched)?;
+        let bcodes = super::body::choose_ranges(body_seq, &bplan, settings, &sched)?;
         let parts = Parts { face: face_seq, plan: &plan, codes: &codes, bplan: &bplan, bcodes: &bcodes };
-        let built = emit::<M>(&parts, settings, &intra, rate, &skips, &start_codes)?;
+        let built = emit::<M>(&parts, settings, &intra, rate, &skips, &start_codes, &sched)?;
         let hazards = find_hazards(&built);
         round += 1;
         let mut changed = false;
@@ -219,15 +250,10 @@ pub fn encode_fba_with<M: AdaptiveModel>(
 }
 
 /// Frame numbers as the decoder counts them (skips included), starting at 0.
-fn renumber(
-    plan: &mut [PlannedFrame],
-    bplan: &mut [super::body::PlannedBody],
-    numbers: &[u32],
-    settings: &EncoderSettings,
-) {
+fn renumber(plan: &mut [PlannedFrame], bplan: &mut [super::body::PlannedBody], numbers: &[u32], from_numbers: bool) {
     let first = numbers.first().copied().unwrap_or(0);
     for (k, &num) in numbers.iter().enumerate() {
-        let n = if settings.skips_from_numbers { num - first } else { k as u32 };
+        let n = if from_numbers { num.saturating_sub(first) } else { k as u32 };
         if let Some(p) = plan.get_mut(k) {
             p.rec.number = n;
         }
@@ -267,6 +293,103 @@ fn intra_flags(
                 || forced.contains(&k)
         })
         .collect()
+}
+
+/// I-frame decisions given by the controls (plus frames forced by hazard avoidance), checked:
+/// the first frame of each part and every mask change must be intra.
+fn controlled_intra_flags(
+    face: &FapSequence,
+    body: &BapSequence,
+    settings: &EncoderSettings,
+    controls: &[FrameControl],
+    forced: &BTreeSet<usize>,
+) -> Result<Vec<bool>, EncodeError> {
+    let mut last_face = None;
+    let mut last_body = None;
+    let mut out = Vec::with_capacity(controls.len());
+    for (k, c) in controls.iter().enumerate() {
+        let intra = c.intra || forced.contains(&k);
+        let fg = face.frames.get(k).map(|f| group_masks(f, settings.mask_types));
+        let bg = body.frames.get(k).map(|b| super::body::group_masks(&b.mask, settings.mask_types));
+        let face_change = fg.is_some() && fg != last_face;
+        let body_change = bg.is_some() && bg != last_body;
+        if !intra && (k == 0 || face_change || body_change) {
+            let why = if k == 0 { "the first frame" } else { "a frame whose mask changes" };
+            return Err(EncodeError::Setting(format!(
+                "frame {k}: {why} must be an I frame, but its control says P (EPF ISI 0)"
+            )));
+        }
+        if fg.is_some() {
+            last_face = fg;
+        }
+        if bg.is_some() {
+            last_body = bg;
+        }
+        out.push(intra);
+    }
+    Ok(out)
+}
+
+/// The per-frame decisions every pass needs: the quantisers in force and, for I frames, range
+/// codes and timing fields given by the controls.
+pub(crate) struct Schedule {
+    /// fap_quant in force at each frame.
+    pub fap_quant: Vec<u8>,
+    /// bap_quant in force at each frame.
+    pub bap_quant: Vec<u8>,
+    /// Given FAP range codes of I frames.
+    pub fap_codes: Vec<Option<[[u8; NUM_FAPS]; 4]>>,
+    /// Given BAP range codes of I frames.
+    pub bap_codes: Vec<Option<Vec<[u8; 4]>>>,
+    /// Given timing fields.
+    pub timing: Vec<Option<Timing>>,
+}
+
+impl Schedule {
+    fn new(settings: &EncoderSettings, controls: &[FrameControl], intra: &[bool]) -> Result<Schedule, EncodeError> {
+        let n = intra.len();
+        let (mut fq, mut bq) = (settings.fap_quant, settings.bap_quant);
+        let mut s = Schedule {
+            fap_quant: Vec::with_capacity(n),
+            bap_quant: Vec::with_capacity(n),
+            fap_codes: vec![None; n],
+            bap_codes: vec![None; n],
+            timing: vec![None; n],
+        };
+        for (k, &is_intra) in intra.iter().enumerate() {
+            if let (Some(c), true) = (controls.get(k), is_intra) {
+                fq = c.fap_quant.unwrap_or(fq);
+                bq = c.bap_quant.unwrap_or(bq);
+                s.fap_codes[k] = c.fap_range_codes;
+                s.bap_codes[k].clone_from(&c.bap_range_codes);
+            }
+            if fq > 31 || bq > 31 {
+                return Err(EncodeError::Setting(format!("frame {k}: fap_quant {fq} / bap_quant {bq} not in 0..=31")));
+            }
+            if let Some(c) = controls.get(k) {
+                s.timing[k] = c.timing;
+            }
+            s.fap_quant.push(fq);
+            s.bap_quant.push(bq);
+        }
+        let bad =
+            s.fap_codes.iter().flatten().flatten().flatten().chain(s.bap_codes.iter().flatten().flatten().flatten());
+        if let Some(c) = bad.copied().find(|&c| c > MAX_RANGE_CODE) {
+            return Err(EncodeError::Setting(format!("range code {c} is not in 0..=31")));
+        }
+        Ok(s)
+    }
+
+    /// The schedule of an automatic run: the settings' quantisers everywhere, nothing given.
+    pub(crate) fn automatic(settings: &EncoderSettings, frames: usize) -> Schedule {
+        Schedule {
+            fap_quant: vec![settings.fap_quant; frames],
+            bap_quant: vec![settings.bap_quant; frames],
+            fap_codes: vec![None; frames],
+            bap_codes: vec![None; frames],
+            timing: vec![None; frames],
+        }
+    }
 }
 
 /// Fields for a frame rate (§1.3): integer part and sixteenths.
@@ -355,13 +478,23 @@ fn frame_error(k: usize, f: &FapFrame, param: &str, value: i64, min: i64, max: i
     EncodeError::InvalidValue { frame: k, number: f.number, param: param.to_string(), value, min, max }
 }
 
-/// Closed-loop quantisation of every frame (§3.3).
+/// Closed-loop quantisation of every frame (§3.3) with the settings' fap_quant.
 pub fn plan(
     seq: &FapSequence,
     settings: &EncoderSettings,
     intra_flags: &[bool],
 ) -> Result<Vec<PlannedFrame>, EncodeError> {
-    let q = i32::from(settings.fap_quant);
+    plan_scheduled(seq, settings, intra_flags, &vec![settings.fap_quant; seq.frames.len()])
+}
+
+/// [`plan`] with the fap_quant in force at each frame (it changes only in I frames).
+fn plan_scheduled(
+    seq: &FapSequence,
+    settings: &EncoderSettings,
+    intra_flags: &[bool],
+    quants: &[u8],
+) -> Result<Vec<PlannedFrame>, EncodeError> {
+    let mut q = i32::from(settings.fap_quant);
     let mut blend_max = quant::DEFAULT_BLEND_MAX;
     let mut out: Vec<PlannedFrame> = Vec::with_capacity(seq.frames.len());
     let mut rec_vals = [0i32; NUM_FAPS];
@@ -371,6 +504,9 @@ pub fn plan(
     for (k, f) in seq.frames.iter().enumerate() {
         let groups = group_masks(f, settings.mask_types);
         let intra = intra_flags.get(k).copied().unwrap_or(true);
+        if intra {
+            q = i32::from(quants.get(k).copied().unwrap_or(settings.fap_quant));
+        }
         if intra && q >= 1 {
             blend_max = quant::blend_max(q);
         }
@@ -497,10 +633,22 @@ pub fn choose_ranges(
     plan: &[PlannedFrame],
     settings: &EncoderSettings,
 ) -> Result<Vec<Option<[[u8; NUM_FAPS]; 4]>>, EncodeError> {
-    let scaler = quant::range_scaler(i32::from(settings.fap_quant));
+    choose_ranges_scheduled(seq, plan, settings, &Schedule::automatic(settings, plan.len()))
+}
+
+/// [`choose_ranges`] with the quantiser of each I frame and the codes given for it (a given
+/// code is used as [`RangeChoice::Fixed`] without widening: values it cannot carry are refused).
+fn choose_ranges_scheduled(
+    seq: &FapSequence,
+    plan: &[PlannedFrame],
+    settings: &EncoderSettings,
+    sched: &Schedule,
+) -> Result<Vec<Option<[[u8; NUM_FAPS]; 4]>>, EncodeError> {
     let mut out = vec![None; plan.len()];
     let mut k = 0;
     while k < plan.len() {
+        let scaler = quant::range_scaler(i32::from(sched.fap_quant.get(k).copied().unwrap_or(settings.fap_quant)));
+        let given = sched.fap_codes.get(k).copied().flatten();
         let end = (k + 1..plan.len()).find(|&j| plan[j].intra).unwrap_or(plan.len());
         // Extreme levels per block: (magnitude, frame, value-level).
         let mut need = [[(0i32, k); NUM_FAPS]; 4];
@@ -527,17 +675,21 @@ pub fn choose_ranges(
                 }
                 let (mag, j) = need[b][i];
                 let tight = quant::code_for_levels(mag, scaler);
-                let code = match (settings.ranges, tight) {
+                let (choice, widen) = match given {
+                    Some(g) => (RangeChoice::Fixed(g[b][i]), false),
+                    None => (settings.ranges, settings.auto_widen),
+                };
+                let code = match (choice, tight) {
                     (RangeChoice::Fixed(c), Some(t)) if t <= c => Some(c),
-                    (RangeChoice::Fixed(_), Some(t)) if settings.auto_widen => Some(t),
+                    (RangeChoice::Fixed(_), Some(t)) if widen => Some(t),
                     (RangeChoice::Tightest, Some(t)) => Some(t),
                     _ => None,
                 };
                 match code {
                     Some(c) => codes[b][i] = c,
                     None => {
-                        let c = match settings.ranges {
-                            RangeChoice::Fixed(c) if !settings.auto_widen => c,
+                        let c = match choice {
+                            RangeChoice::Fixed(c) if !widen => c,
                             _ => MAX_RANGE_CODE,
                         };
                         let lim = quant::range_limit(c, scaler);
@@ -621,6 +773,7 @@ fn emit<M: AdaptiveModel>(
     rate: FrameRate,
     skips: &[u32],
     start_codes: &BTreeSet<usize>,
+    sched: &Schedule,
 ) -> Result<Built, EncodeError> {
     let mut w = BitWriter::new();
     w.put_bits(FBA_OBJECT_START_CODE, 32);
@@ -639,7 +792,14 @@ fn emit<M: AdaptiveModel>(
             w.put_bits(FBA_OBJECT_PLANE_START_CODE, 32);
         }
         let skip = skips.get(k).copied().unwrap_or(0);
-        let timing = Timing { frame_rate: is_intra.then_some(rate), time_code: None, skip: (skip > 0).then_some(skip) };
+        let timing = match sched.timing.get(k).copied().flatten() {
+            Some(t) => Timing {
+                frame_rate: t.frame_rate.filter(|_| is_intra),
+                time_code: t.time_code.filter(|_| is_intra),
+                ..t
+            },
+            None => Timing { frame_rate: is_intra.then_some(rate), time_code: None, skip: (skip > 0).then_some(skip) },
+        };
         let object_mask =
             if fp.is_some() { FAP_PARAMSET_MASK } else { 0 } | if bp.is_some() { BAP_PARAMSET_MASK } else { 0 };
         let header = PlaneHeader {
@@ -651,10 +811,12 @@ fn emit<M: AdaptiveModel>(
         };
         header.write(&mut w);
         if let Some(p) = fp {
-            emit_face(&mut w, &mut enc, &mut face, &mut segments, parts, settings, k, p)?;
+            let q = sched.fap_quant.get(k).copied().unwrap_or(settings.fap_quant);
+            emit_face(&mut w, &mut enc, &mut face, &mut segments, parts, settings, k, p, q)?;
         }
         if let Some(p) = bp {
-            super::body::emit(&mut w, &mut enc, &mut body, &mut segments, parts.bcodes, settings, k, p)?;
+            let q = sched.bap_quant.get(k).copied().unwrap_or(settings.bap_quant);
+            super::body::emit(&mut w, &mut enc, &mut body, &mut segments, parts.bcodes, settings, k, p, q)?;
         }
         frames.push(FramePos { start, end: w.len(), start_code: sc });
     }
@@ -674,6 +836,7 @@ fn emit_face<M: AdaptiveModel>(
     settings: &EncoderSettings,
     k: usize,
     p: &PlannedFrame,
+    fap_quant: u8,
 ) -> Result<(), EncodeError> {
     let codes = parts.codes;
     {
@@ -683,7 +846,7 @@ fn emit_face<M: AdaptiveModel>(
                 .and_then(|c| c.as_ref())
                 .ok_or_else(|| EncodeError::Setting(format!("internal: no ranges chosen for I frame {k}")))?;
             let h = FaceIntraHeader {
-                fap_quant: settings.fap_quant,
+                fap_quant,
                 groups: p.groups,
                 gender: settings.gender,
                 coding_type: PREDICTIVE_CODING_TYPE,
@@ -691,7 +854,7 @@ fn emit_face<M: AdaptiveModel>(
                 ranges: [None, None, None, None],
             };
             h.write(w);
-            face.begin_intra(i32::from(settings.fap_quant), p.mask, p.rec.interpolate_groups);
+            face.begin_intra(i32::from(fap_quant), p.mask, p.rec.interpolate_groups);
             for (b, block) in codes.iter().enumerate() {
                 RangeBlock::write(w, &p.mask, block);
                 let as_opt: Vec<Option<u8>> = block.iter().map(|&c| Some(c)).collect();

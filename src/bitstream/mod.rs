@@ -31,6 +31,7 @@ pub mod body;
 pub mod decode;
 pub mod dump;
 pub mod encode;
+pub mod epf;
 pub mod error;
 pub mod model;
 pub mod quant;
@@ -40,9 +41,12 @@ pub mod syntax;
 
 pub use arith::Rewind;
 pub use decode::{decode, decode_with, DecodeOutput, FrameInfo, FrameTrace};
-pub use encode::{encode, encode_fba, encode_fba_with, encode_with, EncodeStats, Encoded, Hazard, HazardKind};
+pub use encode::{
+    encode, encode_fba, encode_fba_controlled, encode_fba_with, encode_with, EncodeStats, Encoded, Hazard, HazardKind,
+};
+pub use epf::encode_epf;
 pub use error::{DecodeError, EncodeError, ErrorKind};
-pub use settings::{DecoderOptions, EncoderSettings, HazardPolicy, MaskTypeChoice, RangeChoice};
+pub use settings::{DecoderOptions, EncoderSettings, FrameControl, HazardPolicy, MaskTypeChoice, RangeChoice};
 
 #[cfg(test)]
 mod tests {

@@ -125,3 +125,25 @@ impl Default for DecoderOptions {
         }
     }
 }
+
+/// Per-frame coding decisions given from outside (an encoder parameter file, §8.2) instead of
+/// being derived from [`EncoderSettings`]. Used by [`super::encode::encode_fba_controlled`];
+/// an empty control list means "decide automatically".
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameControl {
+    /// is_intra. A mask change in a frame that is not intra is refused (the mask can only
+    /// change in an I frame); hazard avoidance may still turn a P frame into an I frame.
+    pub intra: bool,
+    /// fap_quant from this I frame on (ignored in P frames); `None` keeps the one in force.
+    pub fap_quant: Option<u8>,
+    /// bap_quant from this I frame on.
+    pub bap_quant: Option<u8>,
+    /// Range codes (I max, I min, P max, P min; index FAP - 1) to signal in this I frame;
+    /// `None` lets [`EncoderSettings::ranges`] choose.
+    pub fap_range_codes: Option<[[u8; crate::fap::tables::NUM_FAPS]; 4]>,
+    /// BAP range codes per BAP (index BAP - 1): [I max, I min, P max, P min].
+    pub bap_range_codes: Option<Vec<[u8; 4]>>,
+    /// Timing fields of the frame (frame rate and time code are written only in I frames);
+    /// `None` lets the encoder derive them (frame rate in every I frame, skips from numbers).
+    pub timing: Option<super::syntax::Timing>,
+}

@@ -1,5 +1,5 @@
-//! `fba encode [IN.fap] [--bap IN.bap] -o OUT.fba`: argument conversion only; the work is
-//! [`crate::bitstream::encode`].
+//! `fba encode [IN.fap] [--bap IN.bap] [--epf RUN.epf] -o OUT.fba`: argument conversion only;
+//! the work is [`crate::bitstream::encode`] (or [`crate::bitstream::epf`] with `--epf`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -46,6 +46,11 @@ pub struct EncodeArgs {
     /// What to do about streams a visage decoder would misread (VQ-14, VQ-28).
     #[arg(long, value_enum, default_value_t = HazardsArg::Avoid)]
     pub hazards: HazardsArg,
+    /// Encoder parameter file: frame selection, I/P, masks, quantisers, ranges and timing per
+    /// frame (§8.2). It overrides --quant, --bap-quant, --intra-period, --frame-rate and
+    /// --ranges.
+    #[arg(long)]
+    pub epf: Option<PathBuf>,
     /// Print statistics.
     #[arg(long)]
     pub stats: bool,
@@ -119,7 +124,17 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         },
         ..EncoderSettings::default()
     };
-    let enc = bitstream::encode_fba(face.as_ref(), body.as_ref(), &settings)?;
+    let enc = match &a.epf {
+        Some(p) => {
+            let epf = crate::fap::epf::read_epf_file(p)?;
+            for w in &epf.warnings {
+                eprintln!("fba: warning: {}: {w}", p.display());
+            }
+            bitstream::encode_epf(&epf, face.as_ref(), body.as_ref(), &settings)
+                .map_err(|e| format!("{}: {e}", p.display()))?
+        }
+        None => bitstream::encode_fba(face.as_ref(), body.as_ref(), &settings)?,
+    };
     for w in &enc.stats.warnings {
         eprintln!("fba: warning: {w}");
     }
