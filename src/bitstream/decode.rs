@@ -7,7 +7,7 @@
 
 use super::arith::{ArithDecoder, ArithError};
 use super::bits::{peek_position, BitReader, EndOfData};
-use super::error::DecodeError;
+use super::error::{DecodeError, ErrorKind};
 use super::model::{AdaptiveModel, CumTable, FenwickModel};
 use super::settings::DecoderOptions;
 use super::state::{BodyState, FaceState, EXPRESSION_FIELDS, MAX_EXPRESSION, MAX_VISEME, VISEME_FIELDS};
@@ -120,6 +120,25 @@ pub struct DecodeOutput {
     pub end_bit: Option<u64>,
     /// Why decoding stopped early.
     pub error: Option<DecodeError>,
+    /// Damaged stretches the decoder skipped to resynchronise ([`DecoderOptions::resync`]).
+    pub resyncs: Vec<Resync>,
+}
+
+/// One resynchronisation: the error that damaged a frame and where decoding went on.
+///
+/// The stream has no frame boundaries outside its arithmetic data, so the only safe place to
+/// resume is a byte-aligned plane start code (§1.2) whose frame is intra: a P frame there would
+/// predict from values that were lost, a silent wrong answer. Face and body state both wait for
+/// their next I frame. Frame numbers after the gap count `frames_lost` frames as skipped.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Resync {
+    /// The error in the damaged frame.
+    pub error: DecodeError,
+    /// Bit offset of the plane start code where decoding resumed.
+    pub resumed_at: u64,
+    /// Frames lost, at least: the damaged one plus every plane start code skipped over (exact
+    /// when every frame has a start code, as `fba encode --plane-start-codes` writes).
+    pub frames_lost: usize,
 }
 
 /// Decode a stream with the fast model.
@@ -148,6 +167,7 @@ pub fn decode_with<M: AdaptiveModel>(bytes: &[u8], options: &DecoderOptions) -> 
         warnings: d.warnings,
         end_bit: d.end_bit,
         error,
+        resyncs: d.resyncs,
     }
 }
 
@@ -168,6 +188,7 @@ struct Decoder<'a, 'o, M> {
     trace: Vec<FrameTrace>,
     warnings: Vec<String>,
     end_bit: Option<u64>,
+    resyncs: Vec<Resync>,
 }
 
 fn truncated(what: &'static str) -> impl Fn(EndOfData) -> DecodeError {
@@ -210,6 +231,7 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             trace: Vec::new(),
             warnings: Vec::new(),
             end_bit: None,
+            resyncs: Vec::new(),
         }
     }
 
@@ -237,7 +259,46 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             if self.frames_seen >= self.opts.max_frames {
                 return Err(DecodeError::FrameLimit { bit: pos, limit: self.opts.max_frames });
             }
-            self.frame(pos)?;
+            match self.frame(pos) {
+                Ok(()) => {}
+                Err(e) if self.opts.resync && e.kind() == ErrorKind::BadInput => self.resync(pos, e)?,
+                Err(e) => return Err(e),
+            }
+        }
+    }
+
+    /// After `error` in the frame at `pos`: find the next byte-aligned plane start code whose
+    /// frame is intra and position the reader so that the main loop decodes it. No such place
+    /// before the end code: the error stands.
+    fn resync(&mut self, pos: u64, error: DecodeError) -> Result<(), DecodeError> {
+        let mut byte = error.bit().max(pos + 1).div_ceil(8);
+        let mut skipped_start_codes = 0usize;
+        loop {
+            let at = byte.saturating_mul(8);
+            let Some(word) = self.r.peek32(at) else { return Err(error) };
+            if word == END_CODE {
+                // Nothing resumed before the end: the error stands (how many frames were lost is
+                // unknown without start codes).
+                return Err(error);
+            }
+            if is_plane_start_code(word) {
+                let mut probe = self.r.clone();
+                probe.seek(at + 32);
+                if PlaneHeader::read(&mut probe).is_ok_and(|h| h.is_intra && (h.has_faps() || h.has_baps())) {
+                    let frames_lost = 1 + skipped_start_codes;
+                    self.resyncs.push(Resync { error, resumed_at: at, frames_lost });
+                    self.face.seen_intra = false;
+                    self.body.seen_intra = false;
+                    self.next_number = self.next_number.saturating_add(frames_lost as u64);
+                    // The main loop peeks one byte past an aligned position (§1.2).
+                    self.r.seek(at - 8);
+                    return Ok(());
+                }
+                skipped_start_codes += 1;
+                byte += 4;
+                continue;
+            }
+            byte += 1;
         }
     }
 

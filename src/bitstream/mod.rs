@@ -40,7 +40,7 @@ pub mod state;
 pub mod syntax;
 
 pub use arith::Rewind;
-pub use decode::{decode, decode_with, DecodeOutput, FrameInfo, FrameTrace};
+pub use decode::{decode, decode_with, DecodeOutput, FrameInfo, FrameTrace, Resync};
 pub use encode::{
     encode, encode_fba, encode_fba_controlled, encode_fba_with, encode_with, EncodeStats, Encoded, Hazard, HazardKind,
 };

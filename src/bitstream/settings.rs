@@ -110,6 +110,10 @@ pub struct DecoderOptions {
     pub bqp_table: BqpTable,
     /// Body-only frame rate from the integer field alone, as visage (VQ-29).
     pub visage_body_rate: bool,
+    /// After a damaged frame, look for the next plane start code followed by an I frame and
+    /// go on from there (frames in between are lost and reported in
+    /// [`super::DecodeOutput::resyncs`]). Off: stop at the first error (`fba decode --strict`).
+    pub resync: bool,
 }
 
 impl Default for DecoderOptions {
@@ -122,6 +126,7 @@ impl Default for DecoderOptions {
             trace: false,
             bqp_table: BqpTable::Experiment,
             visage_body_rate: false,
+            resync: true,
         }
     }
 }

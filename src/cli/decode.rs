@@ -22,7 +22,8 @@ pub struct DecodeArgs {
     /// Write JSON (frames with metadata) instead of a `.fap` file.
     #[arg(long)]
     pub json: bool,
-    /// Reject what the visage decoder tolerates (wrong marker and stuffing bits).
+    /// Fail at the first error (no resynchronisation at the next plane start code + I frame)
+    /// and reject what the visage decoder tolerates (wrong marker and stuffing bits).
     #[arg(long)]
     pub strict: bool,
     /// Corrected segment-end rewind for streams hit by VQ-14 (not visage behaviour).
@@ -38,6 +39,7 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let bytes = crate::io::read_file(&a.input)?;
     let opts = DecoderOptions {
         strict: a.strict,
+        resync: !a.strict,
         rewind: if a.tolerant_rewind { Rewind::Tolerant } else { Rewind::Visage },
         max_frames: a.max_frames,
         ..DecoderOptions::default()
@@ -61,6 +63,7 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             "frames": out.frames,
             "warnings": out.warnings,
             "error": out.error.as_ref().map(|e| e.to_string()),
+            "resyncs": out.resyncs,
         });
         serde_json::to_string_pretty(&v)? + "\n"
     } else {
@@ -78,7 +81,17 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     for w in &out.warnings {
         eprintln!("fba: warning: {}: {w}", a.input.display());
     }
+    for r in &out.resyncs {
+        eprintln!(
+            "fba: error: {}: {}; resynchronised at the plane start code at bit {}, at least {} frame(s) lost",
+            a.input.display(),
+            r.error,
+            r.resumed_at,
+            r.frames_lost
+        );
+    }
     match out.error {
+        None if !out.resyncs.is_empty() => Ok(ExitCode::from(1)),
         Some(e) => {
             eprintln!("fba: error: {}: {e} ({} frames decoded before it)", a.input.display(), out.frames.len());
             Ok(ExitCode::from(1))
