@@ -16,58 +16,76 @@ pub fn peek_position(pos: u64) -> u64 {
 }
 
 /// Appends bits MSB-first.
+///
+/// Bits are OR-ed into a byte vector directly (the encoder's hot path: one call per coded
+/// bit); reads of what was written go through a `bitvec` view of it.
 #[derive(Clone, Debug, Default)]
 pub struct BitWriter {
-    bits: BitVec<u8, Msb0>,
+    bytes: Vec<u8>,
+    len: u64,
 }
 
 impl BitWriter {
     /// An empty writer.
     pub fn new() -> Self {
-        BitWriter { bits: BitVec::new() }
+        BitWriter::default()
     }
 
     /// Bits written so far.
     pub fn len(&self) -> u64 {
-        self.bits.len() as u64
+        self.len
     }
 
     /// Whether nothing was written.
     pub fn is_empty(&self) -> bool {
-        self.bits.is_empty()
+        self.len == 0
     }
 
     /// Append one bit.
     pub fn put_bit(&mut self, bit: bool) {
-        self.bits.push(bit);
+        let offset = (self.len % 8) as u32;
+        if offset == 0 {
+            self.bytes.push(0);
+        }
+        if bit {
+            if let Some(last) = self.bytes.last_mut() {
+                *last |= 0x80 >> offset;
+            }
+        }
+        self.len += 1;
     }
 
     /// Append the `n` low bits of `value`, most significant first (`n <= 32`).
     pub fn put_bits(&mut self, value: u32, n: u32) {
         debug_assert!(n <= 32);
         for i in (0..n).rev() {
-            self.bits.push((value >> i) & 1 == 1);
+            self.put_bit((value >> i) & 1 == 1);
         }
+    }
+
+    fn view(&self) -> &BitSlice<u8, Msb0> {
+        let bits = self.bytes.view_bits::<Msb0>();
+        bits.get(..usize::try_from(self.len).unwrap_or(usize::MAX)).unwrap_or(bits)
     }
 
     /// The bit at a position already written.
     pub fn bit(&self, pos: u64) -> Option<bool> {
-        usize::try_from(pos).ok().and_then(|p| self.bits.get(p).map(|b| *b))
+        usize::try_from(pos).ok().and_then(|p| self.view().get(p).map(|b| *b))
     }
 
     /// 32 bits starting at `pos`, if that many were written.
     pub fn peek32(&self, pos: u64) -> Option<u32> {
-        peek_bits(&self.bits, pos, 32)
+        peek_bits(self.view(), pos, 32)
     }
 
     /// Whether the writer sits on a byte boundary.
     pub fn is_aligned(&self) -> bool {
-        self.bits.len() % 8 == 0
+        self.len % 8 == 0
     }
 
     /// The bytes (the last byte padded with zeros if the length is not a multiple of 8).
     pub fn into_bytes(self) -> Vec<u8> {
-        self.bits.into_vec()
+        self.bytes
     }
 }
 

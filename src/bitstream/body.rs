@@ -222,11 +222,11 @@ pub fn emit<M: AdaptiveModel>(
         let label = || bap_label(i as u16 + 1);
         if p.intra {
             let t = Uniform::new(r.intra_symbols());
-            let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.i_min), &t, k, &label())?;
+            let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.i_min), &t, k, label)?;
             enc.encode(w, &t, s);
         } else {
             let m = body.inter[i].as_mut().ok_or_else(|| EncodeError::Setting("internal: missing BAP model".into()))?;
-            let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.p_min), m, k, &label())?;
+            let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.p_min), m, k, label)?;
             enc.encode(w, m, s);
             m.update(s);
         }

@@ -742,14 +742,21 @@ pub(crate) fn next_start_code(w: &mut BitWriter) {
     }
 }
 
-pub(crate) fn symbol_check(sym: i64, table: &dyn CumTable, k: usize, param: &str) -> Result<usize, EncodeError> {
+/// The symbol index of `sym` in `table`, or an error naming the parameter (`param` is only
+/// formatted on failure: labels cost more than the coding itself).
+pub(crate) fn symbol_check(
+    sym: i64,
+    table: &dyn CumTable,
+    k: usize,
+    param: impl FnOnce() -> String,
+) -> Result<usize, EncodeError> {
     if (0..table.symbols() as i64).contains(&sym) {
         Ok(sym as usize)
     } else {
         Err(EncodeError::InvalidValue {
             frame: k,
             number: 0,
-            param: format!("{param} symbol"),
+            param: format!("{} symbol", param()),
             value: sym,
             min: 0,
             max: table.symbols() as i64 - 1,
@@ -872,14 +879,14 @@ fn emit_face<M: AdaptiveModel>(
                 let (n_intra, _, offset) = face.high_level(fap, j);
                 if p.intra {
                     let t = Uniform::new(n_intra);
-                    let s = symbol_check(i64::from(level), &t, k, name)?;
+                    let s = symbol_check(i64::from(level), &t, k, || name.to_string())?;
                     enc.encode(w, &t, s);
                 } else {
                     let models = if fap == 1 { &mut face.viseme_inter } else { &mut face.expression_inter };
                     let m = models
                         .get_mut(j)
                         .ok_or_else(|| EncodeError::Setting("internal: missing high-level model".into()))?;
-                    let s = symbol_check(i64::from(level + offset), m, k, name)?;
+                    let s = symbol_check(i64::from(level + offset), m, k, || name.to_string())?;
                     enc.encode(w, m, s);
                     m.update(s);
                 }
@@ -899,13 +906,13 @@ fn emit_face<M: AdaptiveModel>(
             let r = face.ranges[i];
             if p.intra {
                 let t = face.intra_table(i);
-                let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.i_min), &t, k, &fap_label(i as u8 + 1))?;
+                let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.i_min), &t, k, || fap_label(i as u8 + 1))?;
                 enc.encode(w, &t, s);
             } else {
                 let m = face.inter[i]
                     .as_mut()
                     .ok_or_else(|| EncodeError::Setting("internal: missing inter model".into()))?;
-                let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.p_min), m, k, &fap_label(i as u8 + 1))?;
+                let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.p_min), m, k, || fap_label(i as u8 + 1))?;
                 enc.encode(w, m, s);
                 m.update(s);
             }
