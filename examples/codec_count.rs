@@ -18,8 +18,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let times: usize = times.parse()?;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/fba");
-    let bytes = std::fs::read(dir.join(format!("{stem}.fba")))?;
     let opts = DecoderOptions::default();
+    if dir.join(format!("bap/{stem}.fba")).exists() {
+        return body(&dir.join("bap"), op, model, stem, times);
+    }
+    let bytes = std::fs::read(dir.join(format!("{stem}.fba")))?;
     let parts: Vec<&str> = stem.rsplitn(3, '_').collect();
     let ip: usize = parts.first().and_then(|p| p.strip_prefix("ip")).ok_or("stem NAME_qQ_ipP")?.parse()?;
     let q: u8 = parts.get(1).and_then(|p| p.strip_prefix('q')).ok_or("stem NAME_qQ_ipP")?.parse()?;
@@ -34,6 +37,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ("decode", "linear") => decode_with::<LinearModel>(&bytes, &opts).frames.len(),
             ("encode", "fenwick") => encode_with::<FenwickModel>(&seq, &settings)?.stats.frames,
             ("encode", "linear") => encode_with::<LinearModel>(&seq, &settings)?.stats.frames,
+            _ => return Err(format!("unknown {op} / {model}").into()),
+        };
+    }
+    println!("{frames} frames");
+    Ok(())
+}
+
+/// The same for a body vector `NAME[_fqF]_bqB_ipP` in `bap/`.
+fn body(dir: &Path, op: &str, model: &str, stem: &str, times: usize) -> Result<(), Box<dyn std::error::Error>> {
+    use fba::bap::file::read_bap_file;
+    use fba::bitstream::encode_fba_with;
+    let bytes = std::fs::read(dir.join(format!("{stem}.fba")))?;
+    let field =
+        |prefix: &str| stem.split('_').find_map(|t| t.strip_prefix(prefix).and_then(|v| v.parse::<usize>().ok()));
+    let name = stem.split('_').next().unwrap_or_default();
+    let body = read_bap_file(dir.join(format!("{name}.bap")))?.sequence;
+    let fq = field("fq");
+    let face = match fq {
+        Some(_) => Some(read_fap_file(dir.join(format!("{name}.fap")))?.sequence),
+        None => None,
+    };
+    let settings = EncoderSettings {
+        fap_quant: fq.unwrap_or(1) as u8,
+        bap_quant: field("bq").ok_or("no bq")? as u8,
+        intra_period: field("ip").ok_or("no ip")?,
+        ..EncoderSettings::default()
+    };
+    let opts = DecoderOptions::default();
+    let mut frames = 0;
+    for _ in 0..times {
+        frames += match (op, model) {
+            ("decode", "fenwick") => decode_with::<FenwickModel>(&bytes, &opts).frames.len(),
+            ("decode", "linear") => decode_with::<LinearModel>(&bytes, &opts).frames.len(),
+            ("encode", "fenwick") => {
+                encode_fba_with::<FenwickModel>(face.as_ref(), Some(&body), &settings)?.stats.frames
+            }
+            ("encode", "linear") => encode_fba_with::<LinearModel>(face.as_ref(), Some(&body), &settings)?.stats.frames,
             _ => return Err(format!("unknown {op} / {model}").into()),
         };
     }

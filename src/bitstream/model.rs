@@ -122,35 +122,82 @@ impl CumTable for LinearModel {
     }
 }
 
-/// The fast model: a Fenwick tree over the frequencies in ascending symbol order.
+/// Distinct updated symbols a [`FenwickModel`] keeps as a sorted list before it builds its
+/// tree. Inter models live for one group of pictures (a few dozen updates with short intra
+/// periods), so most never need the O(n) tree over alphabets of up to 3,721 symbols.
+const SPARSE_LIMIT: usize = 24;
+
+/// The fast model. It starts as the uniform table plus a short sorted list of the symbols
+/// coded so far with their extra counts (O(1) to create, O(k) per operation for k listed
+/// symbols); past [`SPARSE_LIMIT`] symbols, or at the first rescale, it switches to a Fenwick
+/// tree over the frequencies in ascending symbol order (O(log n) per operation).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct FenwickModel {
-    freq: Vec<u32>,
-    /// 1-based Fenwick tree; `tree[i]` sums `freq[i - lowbit(i) .. i]`.
-    tree: Vec<u32>,
+    n: usize,
     total: u32,
     /// Largest power of two <= n (start of the binary descent).
     top: usize,
+    /// Sparse form: (symbol, frequency - 1) for symbols above 1, ascending; unused once dense.
+    extra: Vec<(u32, u32)>,
+    /// Dense form (empty while sparse): frequencies and the 1-based Fenwick tree, `tree[i]`
+    /// summing `freq[i - lowbit(i) .. i]`.
+    freq: Vec<u32>,
+    tree: Vec<u32>,
 }
 
 impl FenwickModel {
+    fn is_dense(&self) -> bool {
+        !self.freq.is_empty()
+    }
+
     /// `freq[0] + ... + freq[m - 1]`.
     fn prefix(&self, mut m: usize) -> u32 {
+        if !self.is_dense() {
+            let extra: u32 = self.extra.iter().take_while(|&&(e, _)| (e as usize) < m).map(|&(_, x)| x).sum();
+            return m as u32 + extra;
+        }
         let mut sum = 0;
         while m > 0 {
-            sum += self.tree[m];
+            sum += self.tree.get(m).copied().unwrap_or(0);
             m &= m - 1;
         }
         sum
     }
 
+    fn frequency(&self, s: usize) -> u32 {
+        if self.is_dense() {
+            return self.freq.get(s).copied().unwrap_or(0);
+        }
+        match self.extra.binary_search_by_key(&(s as u32), |&(e, _)| e) {
+            Ok(k) => 1 + self.extra.get(k).map_or(0, |&(_, x)| x),
+            Err(_) => 1,
+        }
+    }
+
+    /// Switch to the dense form.
+    fn densify(&mut self) {
+        let mut freq = vec![1u32; self.n];
+        for &(e, x) in &self.extra {
+            if let Some(f) = freq.get_mut(e as usize) {
+                *f += x;
+            }
+        }
+        self.freq = freq;
+        self.tree = vec![0; self.n + 1];
+        self.extra = Vec::new();
+        self.rebuild();
+    }
+
     fn rebuild(&mut self) {
         let n = self.freq.len();
-        self.tree[1..].copy_from_slice(&self.freq);
+        if let Some(t) = self.tree.get_mut(1..) {
+            t.copy_from_slice(&self.freq);
+        }
         for i in 1..=n {
             let parent = i + (i & i.wrapping_neg());
             if parent <= n {
-                self.tree[parent] += self.tree[i];
+                let v = self.tree[i];
+                self.tree[parent] += v;
             }
         }
         self.total = self.freq.iter().sum();
@@ -159,30 +206,40 @@ impl FenwickModel {
 
 impl AdaptiveModel for FenwickModel {
     fn uniform(n: usize) -> Self {
-        // The uniform tree is tree[i] = lowbit(i): copy it from a shared template.
-        static TEMPLATE: std::sync::OnceLock<Vec<u32>> = std::sync::OnceLock::new();
-        let template = TEMPLATE.get_or_init(|| (0..=MAX_SYMBOLS).map(|i| (i & i.wrapping_neg()) as u32).collect());
-        let tree = match template.get(..=n) {
-            Some(t) => t.to_vec(),
-            None => (0..=n).map(|i| (i & i.wrapping_neg()) as u32).collect(),
-        };
         let top = if n == 0 { 0 } else { 1 << (usize::BITS - 1 - n.leading_zeros()) };
-        FenwickModel { freq: vec![1; n], tree, total: n as u32, top }
+        FenwickModel { n, total: n as u32, top, extra: Vec::new(), freq: Vec::new(), tree: Vec::new() }
     }
 
     fn update(&mut self, s: usize) {
-        let n = self.freq.len();
+        let n = self.n;
         if s >= n {
             return;
         }
         if self.total == MAX_FREQUENCY {
+            if !self.is_dense() {
+                self.densify();
+            }
             for f in &mut self.freq {
                 *f = f.div_ceil(2);
             }
             self.rebuild();
         }
-        self.freq[s] += 1;
         self.total += 1;
+        if !self.is_dense() {
+            match self.extra.binary_search_by_key(&(s as u32), |&(e, _)| e) {
+                Ok(k) => {
+                    if let Some(entry) = self.extra.get_mut(k) {
+                        entry.1 += 1;
+                    }
+                }
+                Err(k) => self.extra.insert(k, (s as u32, 1)),
+            }
+            if self.extra.len() > SPARSE_LIMIT {
+                self.densify();
+            }
+            return;
+        }
+        self.freq[s] += 1;
         let mut i = s + 1;
         while i <= n {
             self.tree[i] += 1;
@@ -193,19 +250,31 @@ impl AdaptiveModel for FenwickModel {
 
 impl CumTable for FenwickModel {
     fn symbols(&self) -> usize {
-        self.freq.len()
+        self.n
     }
     fn total(&self) -> u32 {
         self.total
     }
     fn interval(&self, s: usize) -> (u32, u32) {
         let hi = self.total - self.prefix(s);
-        (hi - self.freq[s], hi)
+        (hi - self.frequency(s), hi)
     }
     fn find(&self, target: u32) -> usize {
         // Largest m with prefix(m) < total - target; that m is the symbol.
-        let n = self.freq.len();
+        let n = self.n;
         let mut rem = self.total - target;
+        if !self.is_dense() {
+            // prefix(m) = m + (extras of listed symbols below m): linear between entries.
+            let mut acc = 0u32;
+            for &(e, x) in &self.extra {
+                if e + 1 + acc + x < rem {
+                    acc += x;
+                    continue;
+                }
+                return ((rem - 1 - acc) as usize).min(e as usize);
+            }
+            return ((rem - 1 - acc) as usize).min(n.saturating_sub(1));
+        }
         let mut pos = 0;
         let mut step = self.top;
         while step > 0 {
@@ -265,6 +334,23 @@ mod tests {
         assert_eq!(m.freq, vec![8191, 1, 2]);
         assert_eq!(m.total(), 8194);
         check_same(&m, &f);
+    }
+
+    #[test]
+    fn sparse_and_dense_forms_agree_with_linear_across_the_switch() {
+        for n in [1usize, 2, 7, 100, 3721] {
+            let mut a = LinearModel::uniform(n);
+            let mut b = FenwickModel::uniform(n);
+            for k in 0..(SPARSE_LIMIT * 3) {
+                let s = (k * 7919) % n;
+                a.update(s);
+                b.update(s);
+                if n <= 100 || k % 8 == 0 {
+                    check_same(&a, &b);
+                }
+                assert_eq!(b.is_dense(), b.extra.is_empty() && n > 0 && k >= SPARSE_LIMIT.min(n));
+            }
+        }
     }
 
     proptest! {
