@@ -125,7 +125,7 @@ impl CumTable for LinearModel {
 /// Distinct updated symbols a [`FenwickModel`] keeps as a sorted list before it builds its
 /// tree. Inter models live for one group of pictures (a few dozen updates with short intra
 /// periods), so most never need the O(n) tree over alphabets of up to 3,721 symbols.
-const SPARSE_LIMIT: usize = 24;
+const SPARSE_LIMIT: usize = 8;
 
 /// The fast model. It starts as the uniform table plus a short sorted list of the symbols
 /// coded so far with their extra counts (O(1) to create, O(k) per operation for k listed
@@ -174,18 +174,28 @@ impl FenwickModel {
         }
     }
 
-    /// Switch to the dense form.
+    /// Switch to the dense form: the uniform tree (`tree[i] = lowbit(i)`, copied from a shared
+    /// template) plus the listed extras added in O(k log n).
     fn densify(&mut self) {
-        let mut freq = vec![1u32; self.n];
-        for &(e, x) in &self.extra {
-            if let Some(f) = freq.get_mut(e as usize) {
+        static TEMPLATE: std::sync::OnceLock<Vec<u32>> = std::sync::OnceLock::new();
+        let n = self.n;
+        let template = TEMPLATE.get_or_init(|| (0..=MAX_SYMBOLS).map(|i| (i & i.wrapping_neg()) as u32).collect());
+        self.tree = match template.get(..=n) {
+            Some(t) => t.to_vec(),
+            None => (0..=n).map(|i| (i & i.wrapping_neg()) as u32).collect(),
+        };
+        self.freq = vec![1u32; n];
+        for (e, x) in std::mem::take(&mut self.extra) {
+            let e = e as usize;
+            if let Some(f) = self.freq.get_mut(e) {
                 *f += x;
             }
+            let mut i = e + 1;
+            while let Some(t) = self.tree.get_mut(i) {
+                *t += x;
+                i += i & i.wrapping_neg();
+            }
         }
-        self.freq = freq;
-        self.tree = vec![0; self.n + 1];
-        self.extra = Vec::new();
-        self.rebuild();
     }
 
     fn rebuild(&mut self) {
