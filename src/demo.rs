@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use crate::animate::Interpolation;
 use crate::bitstream::{self, DecoderOptions, EncoderSettings};
+use crate::estimate::faps::{FapOptions, LipContours};
 use crate::estimate::sequence::{build_sequence, locate_file, SequenceOptions};
 use crate::estimate::{Estimator, EstimatorOptions};
 use crate::export::gltf::{write_glb, GltfOptions};
@@ -150,7 +151,16 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     let (located, loc, img) = locate_file(&estimator, &photo)?;
     let overlay = crate::estimate::overlay::draw(&img, &loc);
     crate::estimate::overlay::write_png(&overlay, &out("astronaut_overlay.png"))?;
-    let seq_opts = SequenceOptions { name: "astronaut".into(), frame_rate: opts.fps, ..SequenceOptions::default() };
+    // The sample avatar moves the same vertices for the inner- and outer-lip FAPs (its tables
+    // for 6 and 53 share 117 vertices at full weight), so it gets the outer contour only; sent
+    // both, it adds them and doubles every lip motion.
+    let fap_opts = FapOptions { lips: LipContours::Outer, ..FapOptions::default() };
+    let seq_opts = SequenceOptions {
+        name: "astronaut".into(),
+        frame_rate: opts.fps,
+        faps: fap_opts,
+        ..SequenceOptions::default()
+    };
     let (estimated, points_report, failed) =
         build_sequence(None, vec![(photo.display().to_string(), Ok(located))], &seq_opts);
     let Some(expression) = estimated.frames.first().cloned().filter(|_| failed == 0) else {

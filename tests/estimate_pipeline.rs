@@ -57,20 +57,26 @@ fn astronaut_has_one_face_and_every_seed_point() {
 }
 
 #[test]
-#[ignore = "fails (first run 2026-12-14): the detector finds 1 face in the two-face composite; open in issue 8"]
 fn no_face_and_several_faces_are_reported() {
     let grey = RgbImage::from_pixel(320, 240, image::Rgb([128, 128, 128]));
     assert!(matches!(estimator().locate(&grey, None), Err(EstimateError::NoFace { .. })));
 
-    let big = astronaut();
-    let small = image::imageops::resize(&big, 200, 200, image::imageops::FilterType::Triangle);
-    let mut two = RgbImage::from_pixel(800, 512, image::Rgb([30, 30, 30]));
+    // Two heads cut from the sample, 300 and 150 px wide, side by side. The detector is
+    // BlazeFace short range on the whole photo letterboxed to 128 px: faces narrower than
+    // about 1/8 of the photo's long side (16 input pixels) are below its range, so the
+    // whole sample photo (face 92 px wide in 512) cannot serve as the small face of a
+    // composite: resized to 200 px its face is 36 px of an 800 px canvas, 6 input pixels.
+    // Measured: a 150 px head (63 px face) in a 490 px canvas is found, a 120 px one is not.
+    let head = image::imageops::crop_imm(&astronaut(), 130, 10, 220, 260).to_image();
+    let resize = |w: u32| image::imageops::resize(&head, w, w * 26 / 22, image::imageops::FilterType::Triangle);
+    let (big, small) = (resize(300), resize(150));
+    let mut two = RgbImage::from_pixel(490, big.height(), image::Rgb([30, 30, 30]));
     image::imageops::overlay(&mut two, &big, 0, 0);
-    image::imageops::overlay(&mut two, &small, 580, 150);
+    image::imageops::overlay(&mut two, &small, 320, 40);
     let loc = estimator().locate(&two, None).unwrap();
-    assert!(loc.faces >= 2, "found {}", loc.faces);
-    assert!(loc.messages.iter().any(|m| m.contains("using the largest")), "{:?}", loc.messages);
-    assert!(loc.points.get(fp(3, 5)).unwrap().x < 512.0, "the large face was chosen");
+    assert_eq!(loc.faces, 2);
+    assert!(loc.messages.iter().any(|m| m.contains("2 faces found; using the largest")), "{:?}", loc.messages);
+    assert!(loc.points.get(fp(3, 5)).unwrap().x < 300.0, "the large face was chosen");
 }
 
 fn located(img: &RgbImage, name: &str) -> LocatedPhoto {
@@ -79,7 +85,6 @@ fn located(img: &RgbImage, name: &str) -> LocatedPhoto {
 }
 
 #[test]
-#[ignore = "fails (first run 2026-12-14): Seed registration gives raise_b_midlip = 50 (tolerance 45); open in issue 8"]
 fn rigid_head_motion_gives_near_zero_faps() {
     let img = astronaut();
     let neutral = located(&img, "neutral");
@@ -89,14 +94,17 @@ fn rigid_head_motion_gives_near_zero_faps() {
         let (seq, report, failed) = build_sequence(Some(&neutral), vec![("moved".into(), Ok(moved.clone()))], &opts);
         assert_eq!(failed, 0);
         assert_eq!(report.neutral_source, "photo");
+        let fapu = report.fapu.unwrap();
         let f = &seq.frames[0];
         // Translation and in-plane rotation move no FAP; head roll is the rotation itself.
+        // What is left is the landmarks' repeatability on the resampled photo, so the bound is
+        // in pixels: 1.5 px (the face is small: ES0 40 px, MNS0 14 px, so 1.5 px is 110 MNS
+        // units but 38 ES units). Measured: at most 1.4 px (raise_b_midlip, affine).
         for n in f.masked().filter(|n| ![23, 24, 25, 26, 48, 49, 50].contains(n)) {
             let info = fba::fap::tables::fap(n).unwrap();
             let v = f.get(n).unwrap();
-            // 40 FAPU of MNS/MW/ENS/ES is about 1.5 px on this face; IRISD units are smaller.
-            let tol = if info.unit == fba::fap::FapUnit::Irisd { 120 } else { 45 };
-            assert!(v.abs() <= tol, "{registration:?}: {} = {v}", info.name);
+            let px = f64::from(v) * fapu.size(info.unit);
+            assert!(px.abs() <= 1.5, "{registration:?}: {} = {v} ({px:.2} px)", info.name);
         }
         let roll = f.get(50).unwrap();
         // The image turned 0.08 rad clockwise on screen: the top of the head moved toward the

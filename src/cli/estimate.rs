@@ -8,7 +8,7 @@ use clap::Args;
 
 use crate::bitstream::{EncoderSettings, RangeChoice};
 
-use crate::estimate::faps::{FapOptions, FapSet};
+use crate::estimate::faps::{FapOptions, FapSet, LipContours};
 use crate::estimate::model::ModelPaths;
 use crate::estimate::overlay;
 use crate::estimate::register::Registration;
@@ -44,6 +44,13 @@ pub struct EstimateArgs {
     /// Measure the lower lip absolutely rather than relative to the jaw.
     #[arg(long)]
     pub absolute_lower_lip: bool,
+    /// Lip contours that get FAPs: both, inner (4-13) or outer (51-60); one contour for an
+    /// avatar that moves the same vertices for both.
+    #[arg(long, default_value = "both", value_parser = |s: &str| s.parse::<LipContours>())]
+    pub lips: LipContours,
+    /// Estimate each eyeball on its own (default: both get the mean angle, conjugate gaze).
+    #[arg(long)]
+    pub independent_eyes: bool,
     /// Use feature points from this JSON (the format --json writes) instead of locating.
     #[arg(long)]
     pub points: Option<PathBuf>,
@@ -109,7 +116,12 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         Estimator::new(EstimatorOptions { method: a.method, iris: !a.no_iris, models, ..EstimatorOptions::default() })?;
     let opts = SequenceOptions {
         registration: a.register,
-        faps: FapOptions { set: a.faps, jaw_relative_lower_lip: !a.absolute_lower_lip },
+        faps: FapOptions {
+            set: a.faps,
+            jaw_relative_lower_lip: !a.absolute_lower_lip,
+            lips: a.lips,
+            conjugate_gaze: !a.independent_eyes,
+        },
         frame_rate: a.fps,
         ..SequenceOptions::default()
     };

@@ -5,10 +5,16 @@
 //! The paper does not name its two reference points; we use the inner eye corners 3.11 and
 //! 3.12, which no FAP moves ([`SEED_REFERENCE_POINTS`]). Eq. 3 is printed as
 //! `θ(n) = arccos[(y_r(n) - y_l(n)) / (y_r(0) - y_l(0))]`; with `y` it is 0/0 for a level
-//! face and is not 0 at n = 0 unless the nostrils are tilted, so we read it with the
-//! nostrils' horizontal separation `x` (cos θ = the foreshortening of the nostril line, 1
-//! at n = 0), and take the sign, which arccos cannot give, from the change of the nostril
-//! line's slope. The frame is rotated by -θ about its reference midpoint, then translated.
+//! face and is not 0 at n = 0 unless the nostrils are tilted, so it cannot be meant
+//! literally. We read it as the angle between the nostril line of frame n and that of the
+//! neutral frame, `arccos[(d(n) · d(0)) / (|d(n)| |d(0)|)]` with `d = P_r - P_l`, which is 0
+//! at n = 0, and is the paper's ratio of horizontal separations when the neutral nostrils are
+//! level and the head keeps its distance. It is computed as `atan2(d(0) × d(n), d(0) · d(n))`,
+//! which has the sign that arccos cannot give and keeps its precision for small angles (an
+//! arccos of a ratio near 1 loses it: 0.2 px of landmark noise on 25 px nostrils moves the
+//! arccos of the horizontal ratio by up to 0.07 rad at θ = 0.08, and a neutral head roll α
+//! turns it into `arccos[cos(α + θ) / cos α]`, e.g. 0.15 rad for θ = 0.08, α = 0.1). The
+//! frame is rotated by -θ about its reference midpoint, then translated.
 //!
 //! [`Registration::Similarity`] and [`Registration::Affine`] fit the rigid points (eye
 //! corners, nose base) by least squares and also remove scale (the head moving toward the
@@ -70,13 +76,11 @@ pub fn seed_parameters(neutral: &FeaturePoints, frame: &FeaturePoints) -> Result
     let (l0, r0) = (need(neutral, SEED_NOSTRILS[0], WHY)?, need(neutral, SEED_NOSTRILS[1], WHY)?);
     let (ln, rn) = (need(frame, SEED_NOSTRILS[0], WHY)?, need(frame, SEED_NOSTRILS[1], WHY)?);
     let (d0, dn) = (r0 - l0, rn - ln);
-    if d0.x.abs() < 1e-3 || d0.length() < 1e-3 || dn.length() < 1e-3 {
+    if d0.length() < 1e-3 || dn.length() < 1e-3 {
         return Err(EstimateError::Degenerate("eq. 3: the nostrils coincide".into()));
     }
-    let cos = (dn.x / d0.x).clamp(-1.0, 1.0);
-    let magnitude = cos.acos();
-    let sign = if d0.perp_dot(dn) >= 0.0 { 1.0 } else { -1.0 };
-    Ok((delta, sign * magnitude))
+    let theta = d0.perp_dot(dn).atan2(d0.dot(dn));
+    Ok((delta, theta))
 }
 
 /// The map taking frame pixels to neutral-frame pixels.
@@ -144,6 +148,20 @@ mod tests {
         }
         let (delta, theta) = seed_parameters(&n, &n).unwrap();
         assert_eq!((delta, theta), (Vec2::ZERO, 0.0));
+    }
+
+    #[test]
+    fn seed_angle_is_exact_for_a_tilted_neutral_and_small_turns() {
+        // A neutral photo with the head rolled by 0.1 rad: the ratio of horizontal nostril
+        // separations would read arccos[cos(0.18) / cos(0.1)] = 0.150 rad for a 0.08 turn.
+        let tilt = Affine2::from_angle(0.1);
+        let n = face().map(|p| tilt.transform_point2(p));
+        for turn in [0.08f32, -0.08, 0.005, -0.3] {
+            let motion = Affine2::from_angle_translation(turn, Vec2::new(12.0, -7.0));
+            let f = n.map(|p| motion.transform_point2(p));
+            let (_, theta) = seed_parameters(&n, &f).unwrap();
+            assert!((theta - turn).abs() < 1e-5, "turn {turn}: θ = {theta}");
+        }
     }
 
     #[test]

@@ -63,8 +63,8 @@ pub fn photo_points(est: &Estimator, image: &str, img: &image::RgbImage, loc: &L
         neutral_fit: None,
     };
     let canonical_neutral = match &loc.mesh {
-        Some(m) => est.canonical().neutral_for_mesh(m).map(|(p, _)| p),
-        None => est.canonical().neutral_for_points(&loc.points),
+        Some(m) => est.canonical().neutral_for_mesh(m, loc.irises.as_ref()).map(|(p, _)| p),
+        None => est.canonical().neutral_for_points(&loc.points, loc.irises.as_ref()),
     }
     .map(|p| PhotoPoints {
         image: image.to_string(),
@@ -109,7 +109,7 @@ pub fn from_points(est: &Estimator, mut p: PhotoPoints) -> LocatedPhoto {
     if p.method.is_empty() {
         p.method = "manual".into();
     }
-    let fitted = p.neutral_fit.clone().or_else(|| est.canonical().neutral_for_points(&p.points));
+    let fitted = p.neutral_fit.clone().or_else(|| est.canonical().neutral_for_points(&p.points, p.irises.as_ref()));
     let canonical_neutral = fitted.map(|n| PhotoPoints {
         image: p.image.clone(),
         width: p.width,
