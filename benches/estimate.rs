@@ -1,9 +1,43 @@
 //! One 640x480 photo end to end (detect, 2 mesh passes, 2 irises, FAPs against the canonical
 //! neutral), and each stage alone. `cargo bench --bench estimate`.
+//!
+//! Every figure is the CPU time of the calling thread (`CLOCK_THREAD_CPUTIME_ID`): the project
+//! machine is shared by several builds, so wall time mostly measures the wait for a core. The
+//! estimator runs on one thread (tract runs each network single-threaded; rayon only spreads
+//! photos of a batch).
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use std::time::Duration;
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use fba::estimate::iris::IrisModel;
+use fba::estimate::mesh::FaceMesh;
+use fba::estimate::model::ModelPaths;
 use fba::estimate::sequence::{frame_faps, photo_points, SequenceOptions};
 use fba::estimate::{Estimator, EstimatorOptions, Method};
+
+/// CPU time of the calling thread.
+fn thread_cpu_time() -> Duration {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec to a valid pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return Duration::ZERO;
+    }
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+/// Criterion's `iter_custom` on thread CPU time.
+fn cpu<O>(c: &mut Criterion, name: &str, mut f: impl FnMut() -> O) {
+    c.bench_function(name, |b| {
+        b.iter_custom(|iters| {
+            let start = thread_cpu_time();
+            for _ in 0..iters {
+                black_box(f());
+            }
+            thread_cpu_time() - start
+        })
+    });
+}
 
 fn photo_640x480() -> image::RgbImage {
     let src = image::open(concat!(env!("CARGO_MANIFEST_DIR"), "/samples/photos/astronaut.png"))
@@ -20,19 +54,25 @@ fn bench(c: &mut Criterion) {
     let opts = SequenceOptions::default();
     for method in [Method::Mesh, Method::Seed, Method::Hybrid] {
         let est = Estimator::new(EstimatorOptions { method, ..EstimatorOptions::default() }).expect("models");
-        c.bench_function(&format!("estimate_640x480_{}", method.name()), |b| {
-            b.iter(|| {
-                let loc = est.locate(&img, None).expect("face");
-                let lp = photo_points(&est, "bench", &img, &loc);
-                let n = lp.canonical_neutral.expect("canonical fit");
-                frame_faps(0, &n, &lp.points, &opts).expect("faps")
-            })
+        cpu(c, &format!("estimate_640x480_{}_cpu", method.name()), || {
+            let loc = est.locate(&img, None).expect("face");
+            let lp = photo_points(&est, "bench", &img, &loc);
+            let n = lp.canonical_neutral.expect("canonical fit");
+            frame_faps(0, &n, &lp.points, &opts).expect("faps")
         });
     }
     let est = Estimator::new(EstimatorOptions { iris: false, mesh_passes: 1, ..EstimatorOptions::default() })
         .expect("models");
-    c.bench_function("estimate_640x480_mesh_1pass_no_iris", |b| b.iter(|| est.locate(&img, None).expect("face")));
-    c.bench_function("detect_640x480", |b| b.iter(|| est.detect(&img, None).expect("face")));
+    cpu(c, "estimate_640x480_mesh_1pass_no_iris_cpu", || est.locate(&img, None).expect("face"));
+    // Stages.
+    cpu(c, "stage_detect_640x480_cpu", || est.detect(&img, None).expect("face"));
+    let (det, _, _) = est.detect(&img, None).expect("face");
+    let mut mesh = FaceMesh::new(&ModelPaths::default()).expect("mesh model");
+    mesh.passes = 1;
+    cpu(c, "stage_mesh_1pass_cpu", || mesh.run(&img, &det).expect("mesh"));
+    let landmarks = mesh.run(&img, &det).expect("mesh");
+    let iris = IrisModel::new(&ModelPaths::default()).expect("iris model");
+    cpu(c, "stage_iris_both_eyes_cpu", || iris.run(&img, &landmarks).expect("iris"));
 }
 
 criterion_group! {

@@ -54,7 +54,7 @@ impl std::str::FromStr for Method {
 #[derive(Clone, Debug)]
 pub struct EstimatorOptions {
     /// Locating method. The default is [`Method::Mesh`], the best measured on the dlib faces
-    /// (`BENCHMARKS.md`, "estimate").
+    /// (`BENCHMARKS.md`, "Estimation").
     pub method: Method,
     /// Face Mesh passes (2 = MediaPipe's re-centred second pass).
     pub mesh_passes: usize,
