@@ -13,6 +13,9 @@ fn located(est: &Estimator, img: &image::RgbImage, name: &str) -> LocatedPhoto {
     photo_points(est, name, img, &loc)
 }
 
+/// FAPs sent (number, value) and the bounds of the recovered fraction.
+type Case = (&'static [(u8, i32)], f64, f64);
+
 #[test]
 fn known_faps_are_recovered_from_renders() {
     let avatar =
@@ -28,7 +31,7 @@ fn known_faps_are_recovered_from_renders() {
     // avatar: Face Mesh pulls landmarks on an untextured, unlashed render toward its prior, and
     // the avatar's tables move the region around a feature point with weights below 1, while the
     // mesh's landmark sits off the avatar's feature point vertex.
-    let cases: &[(&[(u8, i32)], f64, f64)] = &[
+    let cases: &[Case] = &[
         (&[(3, 400)], 0.4, 1.0),                                                         // measured 0.64
         (&[(59, 200), (60, 200)], 0.5, 1.1),                                             // 0.77
         (&[(53, 200), (54, 200)], 0.05, 0.5),                                            // 0.16-0.21
