@@ -20,7 +20,7 @@ use std::path::Path;
 use super::frame::{BapFrame, BapSequence};
 use super::tables::{NUM_BAPS, NUM_BAPS_V31};
 use crate::fap::text::{self, Ctx, FrameReader, Warnings};
-pub use crate::fap::text::{NonIntegral, ParamFileError, ReadOptions, SyntaxError, Warning};
+pub use crate::fap::text::{NonIntegral, ParamFileError, ReadLimits, ReadOptions, SyntaxError, Warning};
 
 /// Error type of the `.bap` reader and writer.
 pub type BapFileError = ParamFileError;
@@ -51,9 +51,9 @@ pub fn parse_bap(text: &[u8], source: &str) -> Result<BapFile, BapFileError> {
 /// [`parse_bap`] with explicit options.
 pub fn parse_bap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<BapFile, BapFileError> {
     let ctx = Ctx { source };
-    let lines = text::lines(text);
+    let mut lines = text::LineStream::new(text, source, &opts.limits);
     let mut warnings = Warnings::default();
-    let header = text::parse_header(&ctx, &lines, &mut warnings)?;
+    let header = text::parse_header(&ctx, &mut lines, &mut warnings)?;
     let v = header.version_value;
     let is_32 = (v - 3.2).abs() <= 0.01;
     let is_31 = (v - 3.1).abs() <= 0.01;
@@ -64,16 +64,13 @@ pub fn parse_bap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<B
         });
     }
     let mut seq = BapSequence::new(header.name.clone(), header.frame_rate);
-    let mut reader = FrameReader {
-        ctx: ctx.clone(),
-        lines: lines.get(header.next_line..).unwrap_or_default(),
-        pos: 0,
-        known_widths: &[NUM_BAPS_V31, NUM_BAPS],
-    };
+    let mut reader =
+        FrameReader { ctx: ctx.clone(), lines, pos: header.next_line, known_widths: &[NUM_BAPS_V31, NUM_BAPS] };
     let allowed = [columns];
     let mut index = 0usize;
     let mut last_number: Option<u32> = None;
-    while !reader.at_end() {
+    while !reader.at_end()? {
+        reader.check_frame_limit(index, opts.limits.max_frames)?;
         let raw = reader
             .read_frame(index, &allowed, |mask| mask.iter().filter(|&&m| m).count())
             .map_err(|e| hint_version(e, columns, &header.version))?;
@@ -134,9 +131,14 @@ fn hint_version(e: BapFileError, columns: usize, version: &str) -> BapFileError 
 
 /// Read a `.bap` file from disk.
 pub fn read_bap_file(path: impl AsRef<Path>) -> Result<BapFile, BapFileError> {
+    read_bap_file_with(path, &ReadOptions::default())
+}
+
+/// [`read_bap_file`] with explicit options (including the size limits).
+pub fn read_bap_file_with(path: impl AsRef<Path>, opts: &ReadOptions) -> Result<BapFile, BapFileError> {
     let path = path.as_ref();
-    let bytes = text::read_limited(path)?;
-    parse_bap(&bytes, &path.display().to_string())
+    let bytes = text::read_limited(path, &opts.limits)?;
+    parse_bap_with(&bytes, &path.display().to_string(), opts)
 }
 
 /// Write a sequence as a version 3.2 `.bap` file (296 columns, integer frame rate).

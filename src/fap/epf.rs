@@ -28,8 +28,8 @@ use std::path::Path;
 
 use super::frame::{FapFrame, FapSequence};
 use super::tables::{GROUP_START, NUM_FAPS, NUM_FAP_GROUPS};
-use super::text::{self, Ctx, ReadOptions, Token, Warnings};
-pub use super::text::{ParamFileError, SyntaxError, Warning};
+use super::text::{self, Ctx, LineStream, ReadOptions, Token, Warnings};
+pub use super::text::{ParamFileError, ReadLimits, SyntaxError, Warning};
 use crate::bap::frame::{BapFrame, BapSequence};
 use crate::bap::tables::{BAP_GROUPS, BAP_PRED_SCALE, NUM_BAPS, NUM_BAP_GROUPS};
 
@@ -223,6 +223,8 @@ pub fn bap_range_levels(values: &[i32], bap_quant: u8) -> Vec<i32> {
 pub struct EpfOptions {
     /// Reject `GDR` and `CDM` as the visage encoder does (VQ-26).
     pub strict_visage: bool,
+    /// Size bounds (`max_frames` counts `FBM` tags).
+    pub limits: ReadLimits,
 }
 
 /// An EPF file as read.
@@ -438,25 +440,35 @@ fn is_tag(t: &[u8]) -> bool {
     TAGS.iter().any(|k| k.as_bytes() == t)
 }
 
-struct Reader<'a, 'l> {
+struct Reader<'a> {
     ctx: Ctx<'a>,
-    toks: Vec<Token<'l>>,
-    pos: usize,
+    lines: LineStream<'a>,
+    /// Current content line and next token in it.
+    line: usize,
+    tok: usize,
     opts: ReadOptions,
     warnings: Warnings,
 }
 
-impl<'l> Reader<'_, 'l> {
-    fn next(&mut self) -> Option<Token<'l>> {
-        let t = self.toks.get(self.pos).copied();
-        self.pos += 1;
-        t
+impl<'a> Reader<'a> {
+    /// The next token of the stream (lines are read on demand and dropped once passed).
+    fn next(&mut self) -> Result<Option<Token<'a>>, EpfError> {
+        loop {
+            let Some(l) = self.lines.get(self.line)? else { return Ok(None) };
+            if let Some(t) = l.tokens.get(self.tok).copied() {
+                self.tok += 1;
+                return Ok(Some(t));
+            }
+            self.line += 1;
+            self.tok = 0;
+            self.lines.release(self.line);
+        }
     }
 
     /// The argument `k` (1-based) of tag `tag`, an integer in `lo..=hi`.
     fn arg(&mut self, tag: &Token<'_>, what: &str, k: usize, n: usize, lo: i64, hi: i64) -> Result<i64, EpfError> {
         let tag_s = tag.show();
-        let Some(t) = self.next() else {
+        let Some(t) = self.next()? else {
             return Err(self.ctx.at(
                 tag,
                 None,
@@ -510,7 +522,7 @@ impl<'l> Reader<'_, 'l> {
         let mut out = Vec::with_capacity(sizes.len());
         let tag_s = tag.show();
         for (g, &size) in sizes.iter().enumerate() {
-            let Some(t) = self.next() else {
+            let Some(t) = self.next()? else {
                 return Err(self.ctx.at(
                     tag,
                     None,
@@ -544,7 +556,7 @@ impl<'l> Reader<'_, 'l> {
             let mut bits = Vec::new();
             if ty == 1 || ty == 2 {
                 for k in 0..size {
-                    let Some(b) = self.next() else {
+                    let Some(b) = self.next()? else {
                         return Err(self.ctx.at(
                             tag,
                             None,
@@ -577,19 +589,26 @@ pub fn parse_epf(text: &[u8], source: &str) -> Result<EpfFile, EpfError> {
 
 /// [`parse_epf`] with options.
 pub fn parse_epf_with(text: &[u8], source: &str, opts: &EpfOptions) -> Result<EpfFile, EpfError> {
-    let lines = text::lines(text);
-    let toks: Vec<Token<'_>> = lines.iter().flat_map(|l| l.tokens.iter().copied()).collect();
-    let mut r =
-        Reader { ctx: Ctx { source }, toks, pos: 0, opts: ReadOptions::default(), warnings: Warnings::default() };
+    let mut r = Reader {
+        ctx: Ctx { source },
+        lines: LineStream::new(text, source, &opts.limits),
+        line: 0,
+        tok: 0,
+        opts: ReadOptions { limits: opts.limits, ..ReadOptions::default() },
+        warnings: Warnings::default(),
+    };
     let fap_sizes: Vec<usize> = (0..NUM_FAP_GROUPS).map(|g| GROUP_START[g + 1] - GROUP_START[g]).collect();
     let bap_sizes: Vec<usize> = BAP_GROUPS.iter().map(|g| g.len()).collect();
     let mut frames: Vec<EpfFrame> = Vec::new();
     // Per frame: whether a range line was read before the quantiser line (VQ-18 / VQ-34).
     let mut fap_range_seen = false;
     let mut bap_range_seen = false;
-    while let Some(tag) = r.next() {
+    while let Some(tag) = r.next()? {
         let name = tag.text;
         if name == b"FBM" {
+            if frames.len() >= opts.limits.max_frames {
+                return Err(r.lines.limit(tag.line, "frames", opts.limits.max_frames as u64, text::HINT_FRAMES));
+            }
             let mask = r.arg(&tag, "fba_object_mask", 1, 1, 0, 3)? as u8;
             let f = EpfFrame::new(tag.line, mask, frames.last());
             frames.push(f);
@@ -749,9 +768,14 @@ pub fn parse_epf_with(text: &[u8], source: &str, opts: &EpfOptions) -> Result<Ep
 
 /// Read an EPF file from disk.
 pub fn read_epf_file(path: impl AsRef<Path>) -> Result<EpfFile, EpfError> {
+    read_epf_file_with(path, &EpfOptions::default())
+}
+
+/// [`read_epf_file`] with explicit options (including the size limits).
+pub fn read_epf_file_with(path: impl AsRef<Path>, opts: &EpfOptions) -> Result<EpfFile, EpfError> {
     let path = path.as_ref();
-    let bytes = text::read_limited(path)?;
-    parse_epf(&bytes, &path.display().to_string())
+    let bytes = text::read_limited(path, &opts.limits)?;
+    parse_epf_with(&bytes, &path.display().to_string(), opts)
 }
 
 #[cfg(test)]
@@ -832,7 +856,7 @@ mod tests {
         assert!(matches!(parse_epf(b"FBM 1\nCDM 1\n", "e"), Err(ParamFileError::Unsupported(_))));
         let f = parse_epf(b"FBM 1\nFFR 0\nGDR 1\nCDM 0\n", "e").unwrap();
         assert_eq!(f.frames[0].gender, Some(true));
-        let strict = EpfOptions { strict_visage: true };
+        let strict = EpfOptions { strict_visage: true, ..Default::default() };
         assert!(parse_epf_with(b"FBM 1\nGDR 1\n", "e", &strict).is_err());
         let e = parse_epf(b"FBM 1\nFMT 1 1 2\n", "e").unwrap_err().to_string();
         assert!(e.contains("group 1 mask bit 2 of 2 must be 0 or 1"), "{e}");

@@ -36,7 +36,7 @@ use std::path::Path;
 use super::frame::{ExpressionParams, FapFrame, FapSequence, VisemeParams};
 use super::tables::NUM_FAPS;
 use super::text::{self, Ctx, FrameReader, Warnings};
-pub use super::text::{NonIntegral, ParamFileError, ReadOptions, SyntaxError, Warning};
+pub use super::text::{NonIntegral, ParamFileError, ReadLimits, ReadOptions, SyntaxError, Warning};
 
 /// Error type of the `.fap` reader and writer.
 pub type FapFileError = ParamFileError;
@@ -102,9 +102,9 @@ pub fn parse_fap(text: &[u8], source: &str) -> Result<FapFile, FapFileError> {
 /// [`parse_fap`] with explicit options.
 pub fn parse_fap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<FapFile, FapFileError> {
     let ctx = Ctx { source };
-    let lines = text::lines(text);
+    let mut lines = text::LineStream::new(text, source, &opts.limits);
     let mut warnings = Warnings::default();
-    let header = text::parse_header(&ctx, &lines, &mut warnings)?;
+    let header = text::parse_header(&ctx, &mut lines, &mut warnings)?;
     let known = ["2.1", "2.2"];
     if !known.iter().any(|k| k.parse::<f64>().is_ok_and(|v| (v - header.version_value).abs() < 1e-6)) {
         warnings.add("version", header.line, || {
@@ -112,16 +112,13 @@ pub fn parse_fap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<F
         });
     }
     let mut seq = FapSequence::new(header.name.clone(), header.frame_rate);
-    let mut reader = FrameReader {
-        ctx: ctx.clone(),
-        lines: lines.get(header.next_line..).unwrap_or_default(),
-        pos: 0,
-        known_widths: &[NUM_FAPS, GRETA_COLUMNS],
-    };
+    let mut reader =
+        FrameReader { ctx: ctx.clone(), lines, pos: header.next_line, known_widths: &[NUM_FAPS, GRETA_COLUMNS] };
     let mut dialect: Option<Dialect> = None;
     let mut index = 0usize;
     let mut last_number: Option<u32> = None;
-    while !reader.at_end() {
+    while !reader.at_end()? {
+        reader.check_frame_limit(index, opts.limits.max_frames)?;
         let allowed: &[usize] = match dialect {
             None => &[NUM_FAPS, GRETA_COLUMNS],
             Some(Dialect::Standard68) => &[NUM_FAPS],
@@ -209,9 +206,14 @@ pub fn parse_fap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<F
 
 /// Read a `.fap` file from disk.
 pub fn read_fap_file(path: impl AsRef<Path>) -> Result<FapFile, FapFileError> {
+    read_fap_file_with(path, &ReadOptions::default())
+}
+
+/// [`read_fap_file`] with explicit options (including the size limits).
+pub fn read_fap_file_with(path: impl AsRef<Path>, opts: &ReadOptions) -> Result<FapFile, FapFileError> {
     let path = path.as_ref();
-    let bytes = text::read_limited(path)?;
-    parse_fap(&bytes, &path.display().to_string())
+    let bytes = text::read_limited(path, &opts.limits)?;
+    parse_fap_with(&bytes, &path.display().to_string(), opts)
 }
 
 /// Writer options.

@@ -45,60 +45,148 @@ pub(crate) struct Line<'a> {
     pub tokens: Vec<Token<'a>>,
 }
 
-/// Split raw text into lines: LF ends a line, CR LF too (the CR is a blank), and so does a lone
-/// CR (old Mac files), so such a file is never read as one giant line.
-fn raw_lines(text: &[u8]) -> impl Iterator<Item = &[u8]> {
-    let mut start = 0usize;
-    let mut i = 0usize;
-    std::iter::from_fn(move || {
-        while i <= text.len() {
-            let at = i;
-            i += 1;
-            let end = match text.get(at) {
-                None => true,
-                Some(b'\n') => true,
-                Some(b'\r') => text.get(at + 1) != Some(&b'\n'),
-                _ => false,
-            };
-            if end {
-                let line = text.get(start..at).unwrap_or_default();
-                start = at + 1;
-                return Some(line);
+/// Tokenize one raw line (`number` is its 1-based line number).
+fn tokenize(raw: &[u8], number: usize) -> Vec<Token<'_>> {
+    let mut tokens = Vec::new();
+    let mut pos = 0;
+    while pos < raw.len() {
+        while raw.get(pos).is_some_and(|&b| is_blank(b)) {
+            pos += 1;
+        }
+        let start = pos;
+        while raw.get(pos).is_some_and(|&b| !is_blank(b)) {
+            pos += 1;
+        }
+        if pos > start {
+            if let Some(t) = raw.get(start..pos) {
+                tokens.push(Token { text: t, line: number, column: start + 1 });
             }
         }
-        None
-    })
+    }
+    tokens
 }
 
-/// Split a file into content lines.
-pub(crate) fn lines(text: &[u8]) -> Vec<Line<'_>> {
-    let mut out = Vec::new();
-    for (i, raw) in raw_lines(text).enumerate() {
-        let number = i + 1;
-        let first = raw.iter().position(|&b| !is_blank(b));
-        match first {
-            None => continue,
-            Some(p) if raw.get(p) == Some(&b'#') => continue,
-            _ => {}
+/// The content lines of an input, split and tokenized on demand.
+///
+/// Only the lines between the oldest one a reader still needs ([`LineStream::release`]) and
+/// the furthest one it looked at are held, so memory is bounded by one record (a mask or value
+/// record spans at most a few hundred tokens) plus the output, whatever the input size. Lines
+/// longer than [`ReadLimits::max_line_bytes`] are refused while they are being scanned: the
+/// scan never looks further than that many bytes ahead.
+///
+/// Line rules: LF ends a line, CR LF too (the CR is a blank, so Windows files read like Unix
+/// ones), and so does a lone CR (old Mac files), so such a file is never read as one giant line.
+pub(crate) struct LineStream<'a> {
+    text: &'a [u8],
+    source: &'a str,
+    /// Next byte to split.
+    next_byte: usize,
+    /// Raw lines split so far (the number of the last one).
+    raw_lines: usize,
+    /// Content lines `base..base + buf.len()`.
+    buf: std::collections::VecDeque<Line<'a>>,
+    base: usize,
+    max_line_bytes: usize,
+}
+
+impl<'a> LineStream<'a> {
+    pub fn new(text: &'a [u8], source: &'a str, limits: &ReadLimits) -> Self {
+        LineStream {
+            text,
+            source,
+            next_byte: 0,
+            raw_lines: 0,
+            buf: std::collections::VecDeque::new(),
+            base: 0,
+            max_line_bytes: limits.max_line_bytes,
         }
-        let mut tokens = Vec::new();
-        let mut pos = 0;
-        while pos < raw.len() {
-            while pos < raw.len() && raw.get(pos).is_some_and(|&b| is_blank(b)) {
-                pos += 1;
-            }
-            let start = pos;
-            while pos < raw.len() && raw.get(pos).is_some_and(|&b| !is_blank(b)) {
-                pos += 1;
-            }
-            if pos > start {
-                if let Some(t) = raw.get(start..pos) {
-                    tokens.push(Token { text: t, line: number, column: start + 1 });
-                }
-            }
-        }
-        out.push(Line { number, raw, tokens });
     }
+
+    /// The next raw line (without its terminator), or `None` at the end of the input.
+    fn split_next(&mut self) -> Result<Option<&'a [u8]>, ParamFileError> {
+        let rest = self.text.get(self.next_byte..).unwrap_or_default();
+        if rest.is_empty() {
+            return Ok(None);
+        }
+        self.raw_lines += 1;
+        let window = rest.get(..self.max_line_bytes.saturating_add(1)).unwrap_or(rest);
+        let (line, used) = match window.iter().position(|&b| b == b'\n' || b == b'\r') {
+            // CR LF: the CR stays in the line as a blank.
+            Some(at) if window.get(at) == Some(&b'\r') && rest.get(at + 1) == Some(&b'\n') => {
+                (rest.get(..at + 1).unwrap_or_default(), at + 2)
+            }
+            Some(at) => (rest.get(..at).unwrap_or_default(), at + 1),
+            None if window.len() == rest.len() && rest.len() <= self.max_line_bytes => (rest, rest.len()),
+            None => {
+                return Err(ParamFileError::Limit {
+                    source_name: self.source.to_string(),
+                    line: self.raw_lines,
+                    what: "line length in bytes",
+                    limit: self.max_line_bytes as u64,
+                    hint: HINT_LINE,
+                })
+            }
+        };
+        self.next_byte = self.next_byte.saturating_add(used);
+        Ok(Some(line))
+    }
+
+    /// Make sure content line `i` (0-based) is buffered; `false` if the input has fewer lines.
+    fn fill(&mut self, i: usize) -> Result<bool, ParamFileError> {
+        while self.base + self.buf.len() <= i {
+            let Some(raw) = self.split_next()? else { return Ok(false) };
+            let number = self.raw_lines;
+            match raw.iter().position(|&b| !is_blank(b)) {
+                None => continue,
+                Some(p) if raw.get(p) == Some(&b'#') => continue,
+                _ => {}
+            }
+            self.buf.push_back(Line { number, raw, tokens: tokenize(raw, number) });
+        }
+        Ok(true)
+    }
+
+    /// Content line `i` (0-based), or `None` past the end. Lines already released are `None`.
+    pub fn get(&mut self, i: usize) -> Result<Option<&Line<'a>>, ParamFileError> {
+        if !self.fill(i)? {
+            return Ok(None);
+        }
+        Ok(i.checked_sub(self.base).and_then(|k| self.buf.get(k)))
+    }
+
+    /// Whether the input has no content line `i`.
+    pub fn past_end(&mut self, i: usize) -> Result<bool, ParamFileError> {
+        Ok(!self.fill(i)?)
+    }
+
+    /// Forget the lines before `i`: the reader will not look at them again.
+    pub fn release(&mut self, i: usize) {
+        while self.base < i && self.buf.pop_front().is_some() {
+            self.base += 1;
+        }
+    }
+
+    /// Number of the last raw line split so far (at the end of the input: the last line).
+    pub fn last_number(&self) -> usize {
+        self.raw_lines
+    }
+
+    /// A limit error at `line`.
+    pub fn limit(&self, line: usize, what: &'static str, limit: u64, hint: &'static str) -> ParamFileError {
+        ParamFileError::Limit { source_name: self.source.to_string(), line, what, limit, hint }
+    }
+}
+
+/// Split a whole input into content lines (tests and small inputs; the readers stream).
+#[cfg(test)]
+pub(crate) fn lines(text: &[u8]) -> Vec<Line<'_>> {
+    let mut s = LineStream::new(text, "t", &ReadLimits { max_line_bytes: usize::MAX, ..ReadLimits::BUILT_IN });
+    let mut out = Vec::new();
+    let mut i = 0;
+    while let Ok(true) = s.fill(i) {
+        i += 1;
+    }
+    out.extend(s.buf.drain(..));
     out
 }
 
@@ -153,8 +241,23 @@ pub enum ParamFileError {
     /// The input uses a feature this implementation does not support (e.g. EPF `CDM 1`).
     #[error("{0}")]
     Unsupported(Box<SyntaxError>),
-    /// The file is larger than [`MAX_FILE_BYTES`].
-    #[error("{path}: file has {size} bytes, more than the limit of {limit} for ASCII parameter files")]
+    /// A configured [`ReadLimits`] bound was reached (the file may be valid, but is larger
+    /// than this reader accepts by default).
+    #[error("{source_name}:{line}: limit reached: {what} {limit} (raise with {hint})")]
+    Limit {
+        /// File name (or another label of the input).
+        source_name: String,
+        /// 1-based line where the bound was crossed.
+        line: usize,
+        /// What is limited ("frames", "line length in bytes").
+        what: &'static str,
+        /// The bound.
+        limit: u64,
+        /// How to raise it.
+        hint: &'static str,
+    },
+    /// The file is larger than [`ReadLimits::max_file_bytes`].
+    #[error("{path}: file has {size} bytes, more than the limit of {limit} for ASCII parameter files (raise with {HINT_FILE})")]
     TooLarge {
         /// The file.
         path: String,
@@ -165,16 +268,66 @@ pub enum ParamFileError {
     },
 }
 
-/// Largest `.fap` / `.bap` / `.epf` file the `read_*_file` functions load (256 MiB, about
-/// 1.7 million FAP frames or 450,000 BAP frames). Parsing keeps about 32 bytes per token
-/// besides the input, so this bounds the memory a hostile file can claim.
-pub const MAX_FILE_BYTES: u64 = 256 << 20;
+/// Largest `.fap` / `.bap` / `.epf` file the `read_*_file` functions load by default
+/// ([`ReadLimits::max_file_bytes`]).
+pub const MAX_FILE_BYTES: u64 = ReadLimits::BUILT_IN.max_file_bytes;
 
-/// Read a parameter file, refusing files above [`MAX_FILE_BYTES`].
-pub(crate) fn read_limited(path: &std::path::Path) -> Result<Vec<u8>, ParamFileError> {
+/// How to raise each bound (named in the limit errors).
+pub(crate) const HINT_FRAMES: &str = "ReadLimits::max_frames, fba --max-param-frames";
+pub(crate) const HINT_LINE: &str = "ReadLimits::max_line_bytes, fba --max-param-line";
+pub(crate) const HINT_FILE: &str = "ReadLimits::max_file_bytes, fba --max-param-bytes";
+
+/// Bounds that keep a hostile `.fap` / `.bap` / `.epf` input from exhausting memory or time.
+/// Each bound, when crossed, gives a [`ParamFileError::Limit`] (or `TooLarge`) error naming
+/// the field and the CLI flag that raise it.
+///
+/// Memory: the readers tokenize line by line and keep one record, so what a file can claim is
+/// the parsed frames: about 370 bytes per FAP frame, 1.5 KiB per BAP frame and 0.3 to 5 KiB
+/// per EPF frame. With the defaults a 1 GB hostile `.fap` held in memory stops after
+/// 1,000,000 frames (~140 MB of input read, ~370 MB of frames); from disk it is refused by its
+/// size before it is read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReadLimits {
+    /// Most frames a file may have (default 1,000,000: 11 hours at 25 fps).
+    pub max_frames: usize,
+    /// Longest line in bytes, comments included (default 1 MiB; a 296-value BAP line of
+    /// 11-character values is 3.6 KB). Bounds the tokens held for one line.
+    pub max_line_bytes: usize,
+    /// Largest file the `read_*_file` functions load (default 256 MiB: 1.7 million full FAP
+    /// frames, 450,000 full BAP frames).
+    pub max_file_bytes: u64,
+}
+
+impl ReadLimits {
+    /// The built-in defaults.
+    pub const BUILT_IN: ReadLimits =
+        ReadLimits { max_frames: 1_000_000, max_line_bytes: 1 << 20, max_file_bytes: 256 << 20 };
+
+    /// Replace the process-wide defaults returned by [`ReadLimits::default`] (and so used by
+    /// `parse_fap`, `read_fap_file`, ... without explicit options). The CLI calls this once
+    /// from its `--max-param-*` flags; libraries should pass [`ReadOptions`] instead.
+    pub fn set_process_default(limits: ReadLimits) {
+        if let Ok(mut g) = PROCESS_LIMITS.write() {
+            *g = limits;
+        }
+    }
+}
+
+static PROCESS_LIMITS: std::sync::RwLock<ReadLimits> = std::sync::RwLock::new(ReadLimits::BUILT_IN);
+
+impl Default for ReadLimits {
+    /// [`ReadLimits::BUILT_IN`] unless [`ReadLimits::set_process_default`] changed them.
+    fn default() -> Self {
+        PROCESS_LIMITS.read().map(|g| *g).unwrap_or(ReadLimits::BUILT_IN)
+    }
+}
+
+/// Read a parameter file, refusing files above `limits.max_file_bytes`.
+pub(crate) fn read_limited(path: &std::path::Path, limits: &ReadLimits) -> Result<Vec<u8>, ParamFileError> {
     let size = std::fs::metadata(path).map(|m| m.len()).map_err(|e| IoError::new(path, "cannot read", e))?;
-    if size > MAX_FILE_BYTES {
-        return Err(ParamFileError::TooLarge { path: path.display().to_string(), size, limit: MAX_FILE_BYTES });
+    let limit = limits.max_file_bytes;
+    if size > limit {
+        return Err(ParamFileError::TooLarge { path: path.display().to_string(), size, limit });
     }
     Ok(crate::io::read_file(path)?)
 }
@@ -184,8 +337,13 @@ impl ParamFileError {
     pub fn syntax(&self) -> Option<&SyntaxError> {
         match self {
             ParamFileError::Syntax(s) | ParamFileError::Unsupported(s) => Some(s),
-            ParamFileError::Io(_) | ParamFileError::TooLarge { .. } => None,
+            ParamFileError::Io(_) | ParamFileError::TooLarge { .. } | ParamFileError::Limit { .. } => None,
         }
+    }
+
+    /// Whether a size bound was reached (`Limit` or `TooLarge`): the input may be valid.
+    pub fn is_limit(&self) -> bool {
+        matches!(self, ParamFileError::Limit { .. } | ParamFileError::TooLarge { .. })
     }
 }
 
@@ -230,6 +388,8 @@ pub struct ReadOptions {
     pub non_integral: NonIntegral,
     /// `.bap` only: read 296 columns whatever the version says (VQ-33 switch).
     pub force_296_columns: bool,
+    /// Size bounds (frames, line length, file size).
+    pub limits: ReadLimits,
 }
 
 /// Collects warnings, one per kind with a count, so a hostile file cannot produce millions.
@@ -393,12 +553,13 @@ pub(crate) struct Header {
 /// visage and Xface readers do.
 pub(crate) fn parse_header(
     ctx: &Ctx<'_>,
-    lines: &[Line<'_>],
+    lines: &mut LineStream<'_>,
     warnings: &mut Warnings,
 ) -> Result<Header, ParamFileError> {
-    let Some(first) = lines.first() else {
+    let Some(first) = lines.get(0)? else {
         return Err(ctx.line(0, None, "empty file: no header line `version name frame_rate frame_count`"));
     };
+    let first_number = first.number;
     let (version_tok, name, rate_tok, count_tok, next_line) = if first.tokens.len() >= 4 {
         let n = first.tokens.len();
         let (Some(v), Some(r), Some(c), Some(name_start)) =
@@ -414,9 +575,9 @@ pub(crate) fn parse_header(
         let mut toks: Vec<Token<'_>> = Vec::with_capacity(4);
         let mut next = 0;
         while toks.len() < 4 {
-            let Some(l) = lines.get(next) else {
+            let Some(l) = lines.get(next)? else {
                 return Err(ctx.line(
-                    first.number,
+                    first_number,
                     None,
                     format!("header has {} of its 4 fields `version name frame_rate frame_count`", toks.len()),
                 ));
@@ -428,11 +589,11 @@ pub(crate) fn parse_header(
             let extra = toks.get(4).copied();
             return Err(match extra {
                 Some(t) => ctx.at(&t, None, "header `version name frame_rate frame_count` has extra tokens"),
-                None => ctx.line(first.number, None, "malformed header"),
+                None => ctx.line(first_number, None, "malformed header"),
             });
         }
         let (Some(v), Some(nm), Some(r), Some(c)) = (toks.first(), toks.get(1), toks.get(2), toks.get(3)) else {
-            return Err(ctx.line(first.number, None, "malformed header"));
+            return Err(ctx.line(first_number, None, "malformed header"));
         };
         (*v, nm.text, *r, *c, next)
     };
@@ -451,7 +612,7 @@ pub(crate) fn parse_header(
     let name = match std::str::from_utf8(name) {
         Ok(s) => s.to_string(),
         Err(_) => {
-            warnings.add("name-utf8", first.number, || "name is not UTF-8; invalid bytes replaced".into());
+            warnings.add("name-utf8", first_number, || "name is not UTF-8; invalid bytes replaced".into());
             String::from_utf8_lossy(name).into_owned()
         }
     };
@@ -462,7 +623,7 @@ pub(crate) fn parse_header(
         frame_rate,
         frame_count,
         next_line,
-        line: first.number,
+        line: first_number,
     })
 }
 
@@ -473,10 +634,10 @@ fn trim_blanks(raw: &[u8]) -> &[u8] {
 }
 
 /// The mask/value frame structure shared by `.fap` and `.bap` files.
-pub(crate) struct FrameReader<'a, 'l> {
+pub(crate) struct FrameReader<'a> {
     pub ctx: Ctx<'a>,
-    pub lines: &'l [Line<'l>],
-    /// Next line to read.
+    pub lines: LineStream<'a>,
+    /// Next content line to read.
     pub pos: usize,
     /// Every mask width the format knows (a first mask line of one of these widths is taken
     /// as a whole mask, never continued by the next line).
@@ -491,10 +652,20 @@ pub(crate) struct RawFrame<'l> {
     pub values: Vec<Token<'l>>,
 }
 
-impl<'a, 'l> FrameReader<'a, 'l> {
+impl<'a> FrameReader<'a> {
     /// Whether all lines are consumed.
-    pub fn at_end(&self) -> bool {
-        self.pos >= self.lines.len()
+    pub fn at_end(&mut self) -> Result<bool, ParamFileError> {
+        self.lines.past_end(self.pos)
+    }
+
+    /// Refuse frame `index` (0-based) if it would be one more than `max_frames`.
+    pub fn check_frame_limit(&mut self, index: usize, max_frames: usize) -> Result<(), ParamFileError> {
+        if index < max_frames {
+            return Ok(());
+        }
+        let line = self.lines.get(self.pos)?.map(|l| l.number);
+        let line = line.unwrap_or_else(|| self.lines.last_number());
+        Err(self.lines.limit(line, "frames", max_frames as u64, HINT_FRAMES))
     }
 
     /// Whether line `l` looks like a complete mask line of one of the `allowed` widths.
@@ -508,39 +679,38 @@ impl<'a, 'l> FrameReader<'a, 'l> {
     pub fn read_mask(&mut self, frame: usize, allowed: &[usize]) -> Result<(Vec<bool>, usize), ParamFileError> {
         let min = allowed.iter().copied().min().unwrap_or(0);
         let expected = allowed.iter().map(|w| w.to_string()).collect::<Vec<_>>().join(" or ");
-        let Some(first) = self.lines.get(self.pos) else {
+        let Some(first) = self.lines.get(self.pos)? else {
             return Err(self.ctx.line(0, Some(frame), "unexpected end of file before the mask"));
         };
-        let mut toks: Vec<Token<'l>> = Vec::new();
+        let first_number = first.number;
+        let first_count = first.tokens.len();
+        let mut toks: Vec<Token<'a>> = Vec::new();
         let mut next = self.pos;
-        if self.known_widths.contains(&first.tokens.len()) {
+        if self.known_widths.contains(&first_count) {
             toks.extend(first.tokens.iter().copied());
             next += 1;
         } else {
+            // Each line adds at least one token, so this looks at most `min` lines ahead.
             while toks.len() < min {
-                let Some(l) = self.lines.get(next) else { break };
+                let Some(l) = self.lines.get(next)? else { break };
                 toks.extend(l.tokens.iter().copied());
                 next += 1;
             }
         }
-        let first_count = first.tokens.len();
         if !allowed.contains(&toks.len()) {
             let rule = if next == self.pos + 1 {
                 format!("mask has {} entries, expected {expected}", toks.len())
-            } else if next > self.lines.len() || toks.len() < min {
+            } else if toks.len() < min {
                 format!("mask has {} entries, expected {expected} (end of file)", toks.len())
             } else {
                 let last = next.saturating_sub(1);
-                let last_line = self.lines.get(last).map_or(0, |l| l.number);
+                let last_line = self.lines.get(last)?.map_or(0, |l| l.number);
                 format!(
-                    "mask on lines {}-{} has {} entries, expected {expected} (line {} has {first_count})",
-                    first.number,
-                    last_line,
+                    "mask on lines {first_number}-{last_line} has {} entries, expected {expected} (line {first_number} has {first_count})",
                     toks.len(),
-                    first.number
                 )
             };
-            return Err(self.ctx.line(first.number, Some(frame), rule));
+            return Err(self.ctx.line(first_number, Some(frame), rule));
         }
         let mut mask = Vec::with_capacity(toks.len());
         for t in &toks {
@@ -553,7 +723,8 @@ impl<'a, 'l> FrameReader<'a, 'l> {
             }
         }
         self.pos = next;
-        Ok((mask, first.number))
+        self.lines.release(next);
+        Ok((mask, first_number))
     }
 
     /// Read a value record: the frame number then `needed` value tokens. It starts at a line
@@ -564,40 +735,42 @@ impl<'a, 'l> FrameReader<'a, 'l> {
         frame: usize,
         needed: usize,
         mask_widths: &[usize],
-    ) -> Result<(Token<'l>, Vec<Token<'l>>), ParamFileError> {
-        let Some(first) = self.lines.get(self.pos) else {
+    ) -> Result<(Token<'a>, Vec<Token<'a>>), ParamFileError> {
+        let Some(first) = self.lines.get(self.pos)? else {
             return Err(self.ctx.line(
-                self.lines.last().map_or(0, |l| l.number),
+                self.lines.last_number(),
                 Some(frame),
                 format!("value line missing: expected the frame number and {needed} values (end of file)"),
             ));
         };
+        let first_number = first.number;
         // A line that is exactly a complete value record is one, even if it happens to
         // consist of 0s and 1s; otherwise a mask-like line means the value line is missing.
         if first.tokens.len() != needed + 1 && Self::looks_like_mask(first, mask_widths) {
             return Err(self.ctx.line(
-                first.number,
+                first_number,
                 Some(frame),
                 format!("expected the value line (frame number and {needed} values), found another mask line"),
             ));
         }
         let mut iter = first.tokens.iter().copied();
         let Some(number) = iter.next() else {
-            return Err(self.ctx.line(first.number, Some(frame), "empty value line"));
+            return Err(self.ctx.line(first_number, Some(frame), "empty value line"));
         };
-        let mut values: Vec<Token<'l>> = iter.collect();
+        let mut values: Vec<Token<'a>> = iter.collect();
         let mut next = self.pos + 1;
+        // Each line adds at least one token, so this looks at most `needed` lines ahead.
         while values.len() < needed {
-            let Some(l) = self.lines.get(next) else {
+            let Some(l) = self.lines.get(next)? else {
                 return Err(self.ctx.line(
-                    first.number,
+                    first_number,
                     Some(frame),
                     format!("value line has {} values, the mask expects {needed} (end of file)", values.len()),
                 ));
             };
             if l.tokens.len() != needed - values.len() && Self::looks_like_mask(l, mask_widths) {
                 return Err(self.ctx.line(
-                    first.number,
+                    first_number,
                     Some(frame),
                     format!(
                         "value line has {} values, the mask expects {needed} (line {} is the next mask)",
@@ -614,10 +787,11 @@ impl<'a, 'l> FrameReader<'a, 'l> {
             let rule = format!("value line has {} values, the mask expects {needed}", values.len());
             return Err(match extra {
                 Some(t) => self.ctx.at(&t, Some(frame), rule),
-                None => self.ctx.line(first.number, Some(frame), rule),
+                None => self.ctx.line(first_number, Some(frame), rule),
             });
         }
         self.pos = next;
+        self.lines.release(next);
         Ok((number, values))
     }
 
@@ -627,7 +801,7 @@ impl<'a, 'l> FrameReader<'a, 'l> {
         frame: usize,
         allowed: &[usize],
         tokens_for: impl Fn(&[bool]) -> usize,
-    ) -> Result<RawFrame<'l>, ParamFileError> {
+    ) -> Result<RawFrame<'a>, ParamFileError> {
         let (mask, mask_line) = self.read_mask(frame, allowed)?;
         let widths = [mask.len()];
         let needed = tokens_for(&mask);
@@ -710,20 +884,52 @@ mod tests {
         assert!(parse_int(&ctx, &tok("-"), None, "v", -100, 100, &opts, &mut w).is_err());
     }
 
+    fn hdr(b: &[u8]) -> Result<Header, ParamFileError> {
+        parse_header(
+            &Ctx { source: "t" },
+            &mut LineStream::new(b, "t", &ReadLimits::BUILT_IN),
+            &mut Warnings::default(),
+        )
+    }
+
     #[test]
     fn header_names_may_contain_spaces() {
-        let ctx = Ctx { source: "t" };
-        let mut w = Warnings::default();
-        let ls = lines(b"2.1 AU Interpolation_1134.fap 25 1\n");
-        let h = parse_header(&ctx, &ls, &mut w).unwrap();
+        let h = hdr(b"2.1 AU Interpolation_1134.fap 25 1\n").unwrap();
         assert_eq!(h.name, "AU Interpolation_1134.fap");
         assert_eq!((h.frame_rate, h.frame_count), (25.0, 1));
-        let ls = lines(b"2.2 x\n25.5\n3\n");
-        let h = parse_header(&ctx, &ls, &mut w).unwrap();
+        let h = hdr(b"2.2 x\n25.5\n3\n").unwrap();
         assert_eq!((h.name.as_str(), h.frame_rate, h.frame_count, h.next_line), ("x", 25.5, 3, 3));
-        assert!(parse_header(&ctx, &lines(b"2.1 x 25\n"), &mut w).is_err());
-        assert!(parse_header(&ctx, &lines(b""), &mut w).is_err());
-        assert!(parse_header(&ctx, &lines(b"2.1 x -25 3\n"), &mut w).is_err());
-        assert!(parse_header(&ctx, &lines(b"2.1 x 25 3.5\n"), &mut w).is_err());
+        assert!(hdr(b"2.1 x 25\n").is_err());
+        assert!(hdr(b"").is_err());
+        assert!(hdr(b"2.1 x -25 3\n").is_err());
+        assert!(hdr(b"2.1 x 25 3.5\n").is_err());
+    }
+
+    #[test]
+    fn long_lines_stop_at_the_cap_without_scanning_further() {
+        let limits = ReadLimits { max_line_bytes: 8, ..ReadLimits::BUILT_IN };
+        // Exactly 8 bytes (with LF, CR LF, or at the end) is fine; 9 is not.
+        for ok in [&b"12345678\nx"[..], b"12345678\r\nx", b"12345678"] {
+            let mut s = LineStream::new(ok, "t", &limits);
+            assert!(s.get(0).unwrap().is_some(), "{ok:?}");
+        }
+        for bad in [&b"123456789\n"[..], b"123456789", b"a\n123456789 1 2 3"] {
+            let mut s = LineStream::new(bad, "t", &limits);
+            let e = (0..3).find_map(|i| s.get(i).err()).unwrap();
+            assert!(e.is_limit(), "{bad:?}: {e}");
+            assert!(e.to_string().contains("line length in bytes 8 (raise with ReadLimits::max_line_bytes"), "{e}");
+        }
+    }
+
+    #[test]
+    fn released_lines_are_dropped() {
+        let text = b"a\nb\n\n# c\nd\n";
+        let mut s = LineStream::new(text, "t", &ReadLimits::BUILT_IN);
+        assert_eq!(s.get(2).unwrap().map(|l| l.number), Some(5));
+        s.release(2);
+        assert!(s.get(0).unwrap().is_none());
+        assert_eq!(s.buf.len(), 1);
+        assert!(s.past_end(3).unwrap());
+        assert_eq!(s.last_number(), 5);
     }
 }
