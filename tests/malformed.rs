@@ -11,6 +11,12 @@
 //!   `line L` for JSON, `-` when the error type carries none;
 //! - message: a substring of the `Display` text.
 //!
+//! A parameter file (`.fap`/`.bap`/`.epf`) whose first line is
+//! `# test-limits: max_frames=N max_line_bytes=N` is read with those [`ReadLimits`] (the line is
+//! a comment to the reader), so the limit errors are checked with small inputs.
+//!
+//! [`ReadLimits`]: fba::fap::text::ReadLimits
+//!
 //! Bounded time by construction: every input is at most 64 KiB (checked here) and every parser
 //! is linear in its input or capped by its limits; no timing is measured.
 //! Inputs known to fail differently live in `tests/malformed/known-failures/` (see
@@ -43,6 +49,27 @@ fn text_loc(s: Option<&fba::fap::file::SyntaxError>) -> String {
     }
 }
 
+/// Reader limits for a parameter-file input: the built-in ones, lowered by a first line
+/// `# test-limits: max_frames=N max_line_bytes=N` (a comment to the reader), so the limit
+/// errors can be checked with inputs under 64 KiB.
+fn test_limits(data: &[u8]) -> fba::fap::text::ReadLimits {
+    let mut l = fba::fap::text::ReadLimits::BUILT_IN;
+    let first = data.split(|&b| b == b'\n').next().unwrap_or_default();
+    let Some(spec) = std::str::from_utf8(first).ok().and_then(|f| f.strip_prefix("# test-limits:")) else {
+        return l;
+    };
+    for kv in spec.split_whitespace() {
+        let (k, v) = kv.split_once('=').unwrap_or_else(|| panic!("bad test-limits entry {kv:?}"));
+        let v: usize = v.parse().unwrap_or_else(|_| panic!("bad test-limits value {kv:?}"));
+        match k {
+            "max_frames" => l.max_frames = v,
+            "max_line_bytes" => l.max_line_bytes = v,
+            _ => panic!("unknown test-limits key {k:?}"),
+        }
+    }
+    l
+}
+
 fn run(path: &Path, data: &[u8]) -> Outcome {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("input");
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -58,12 +85,23 @@ fn run(path: &Path, data: &[u8]) -> Outcome {
             },
         },
         "fap" | "bap" | "epf" => {
+            let limits = test_limits(data);
+            let opts = fba::fap::file::ReadOptions { limits, ..Default::default() };
             let r = match ext {
-                "fap" => fba::fap::file::parse_fap(data, name).map(|_| ()),
-                "bap" => fba::bap::file::parse_bap(data, name).map(|_| ()),
-                _ => fba::fap::epf::parse_epf(data, name).map(|_| ()),
+                "fap" => fba::fap::file::parse_fap_with(data, name, &opts).map(|_| ()),
+                "bap" => fba::bap::file::parse_bap_with(data, name, &opts).map(|_| ()),
+                _ => {
+                    let eo = fba::fap::epf::EpfOptions { limits, ..Default::default() };
+                    fba::fap::epf::parse_epf_with(data, name, &eo).map(|_| ())
+                }
             };
-            r.err().map(|e| (variant(&format!("{e:?}")), text_loc(e.syntax()), e.to_string()))
+            r.err().map(|e| {
+                let loc = match &e {
+                    fba::fap::text::ParamFileError::Limit { line, .. } => line.to_string(),
+                    _ => text_loc(e.syntax()),
+                };
+                (variant(&format!("{e:?}")), loc, e.to_string())
+            })
         }
         "fba" => {
             let out = fba::bitstream::decode(data, &fba::bitstream::DecoderOptions::default());

@@ -15,6 +15,7 @@ pub mod eval_landmarks;
 pub mod export;
 pub mod fap;
 pub mod inspect;
+pub mod limits;
 pub mod play;
 pub mod render;
 pub mod rig;
@@ -27,6 +28,9 @@ pub struct Cli {
     /// Subcommand.
     #[command(subcommand)]
     pub command: Command,
+    /// Input size limits of the parameter-file readers.
+    #[command(flatten)]
+    pub param_limits: limits::ParamLimitArgs,
 }
 
 /// Subcommands.
@@ -87,6 +91,7 @@ pub fn main() -> ExitCode {
 
 /// Run one parsed command.
 pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
+    cli.param_limits.apply();
     match cli.command {
         Command::Demo(a) => demo::run_cli(a),
         Command::Faps => {

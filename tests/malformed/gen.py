@@ -305,6 +305,26 @@ E("bmt-short", "FBM 2\nBMT " + rep(0, 10) + "\n", "Syntax", "BMT", "BMT")
 E("bfr-in-face-frame", "FBM 1\nBFR 0\n", "Syntax", "BFR", "BFR")
 EL("truncated-fix", "FBM 1\nFIX 1 2 3", "Syntax", "2:1", "FIX")
 
+# ------------------------------------------------ reader limits (.fap, .bap, .epf; KF-limit-1)
+# The first line `# test-limits: ...` lowers the ReadLimits for that input (tests/malformed.rs),
+# so each limit error is checked with a small input; the defaults are tested in
+# tests/reliab_limits.rs with generated inputs of hundreds of MB.
+TL = lambda **kw: "# test-limits: " + " ".join(f"{k}={v}" for k, v in kw.items()) + "\n"
+FRAMES_MSG = "limit reached: frames 2 (raise with ReadLimits::max_frames, fba --max-param-frames)"
+LINE_MSG = "limit reached: line length in bytes 200 (raise with ReadLimits::max_line_bytes, fba --max-param-line)"
+three = "".join(mask([3]) + f"\n{i} 5\n" for i in range(3))
+case("x-fap-limit-frames.fap", TL(max_frames=2) + "2.1 t 25 3\n" + three, "Limit", "7", FRAMES_MSG)
+case("x-fap-limit-line-mask.fap", TL(max_line_bytes=200) + FH + "  ".join(["0"] * 68) + "\n0\n", "Limit", "3", LINE_MSG)
+case("x-fap-limit-line-comment.fap", TL(max_line_bytes=200) + FH + "#" + "x" * 300 + "\n" + mask([3]) + "\n0 5\n", "Limit", "3", LINE_MSG)
+case("x-fap-limit-line-no-newline.fap", TL(max_line_bytes=200) + FH + mask([3]) + "\n0 " + "5" * 300, "Limit", "4", LINE_MSG)
+case("x-fap-limit-line-cr.fap", TL(max_line_bytes=200) + FH + mask([3]) + "\r0 " + " " * 300 + "5\r", "Limit", "4", LINE_MSG)
+bthree = "".join(bmask([1]) + f"\n{i} 7\n" for i in range(3))
+case("x-bap-limit-frames.bap", TL(max_frames=2) + "3.2 x 25 3\n" + bthree, "Limit", "7", FRAMES_MSG)
+case("x-bap-limit-line.bap", TL(max_line_bytes=200) + "3.2 x 25 1\n" + bmask([1]) + "\n0 7\n", "Limit", "3", LINE_MSG)
+case("x-epf-limit-frames.epf", TL(max_frames=2) + "FBM 1\nFFR 0\nFBM 1\nFFR 1\nFBM 1\nFFR 2\n", "Limit", "6", FRAMES_MSG)
+case("x-epf-limit-frames-one-line.epf", TL(max_frames=2) + "FBM 1 FFR 0 FBM 1 FFR 1 FBM 1 FFR 2\n", "Limit", "2", FRAMES_MSG)
+case("x-epf-limit-line.epf", TL(max_line_bytes=200) + "FBM 1\nFIX " + rep(100, 66) + "\n", "Limit", "3", LINE_MSG)
+
 # ---------------------------------------------------------------- FBA streams (.fba)
 VEC = os.path.join(ROOT, "tests/vectors/fba")
 
