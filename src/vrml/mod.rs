@@ -51,14 +51,14 @@ pub fn write(scene: &Scene) -> String {
 /// limits; on success the canonical text must parse back to the same tree, and loading the
 /// avatar must not panic. Panics on a round-trip mismatch (that is the bug a fuzzer reports).
 pub fn fuzz_entry(data: &[u8]) {
-    let limits = ParseLimits { max_depth: 64, max_nodes: 100_000, max_values: 1_000_000 };
+    let limits = ParseLimits { max_depth: 64, max_nodes: 100_000, max_values: 1_000_000, max_total_values: 4_000_000 };
     let Ok(scene) = parse_with_limits(data, "fuzz", limits) else { return };
     let text = write(&scene);
     #[allow(clippy::panic)]
     match parse_with_limits(
         text.as_bytes(),
         "fuzz-rewritten",
-        ParseLimits { max_depth: 64, max_nodes: 1_000_000, max_values: 1_000_000 },
+        ParseLimits { max_depth: 64, max_nodes: 1_000_000, max_values: 1_000_000, max_total_values: 1 << 26 },
     ) {
         Ok(again) => assert!(again == scene, "write/parse round trip changed the tree"),
         Err(e) => panic!("rewritten text does not parse: {e}"),

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use super::error::{describe, line_col, ErrorKind, VrmlError};
 use super::lexer::{self, expected, identifier, keyword, punct, string, ws, Fail, Res};
-use super::limits::{ParseLimits, HINT_DEPTH, HINT_NODES};
+use super::limits::{ParseLimits, HINT_DEPTH, HINT_NODES, HINT_TOTAL_VALUES};
 use super::nodes;
 use super::proto;
 use super::tree::{
@@ -50,6 +50,8 @@ pub struct Parser<'s> {
     depth: usize,
     /// Nodes created so far, expansions included.
     pub(crate) nodes: u64,
+    /// Field values parsed so far, all fields together ([`ParseLimits::max_total_values`]).
+    values: u64,
 }
 
 /// Whether an X3D or VRML access keyword starts here.
@@ -78,6 +80,7 @@ impl<'s> Parser<'s> {
             open_defs: Vec::new(),
             protos: vec![HashMap::new()],
             proto_ifaces: Vec::new(),
+            values: 0,
             depth: 0,
             nodes: 0,
         }
@@ -105,6 +108,28 @@ impl<'s> Parser<'s> {
 
     fn limit<'a>(&self, at: &'a [u8], what: &'static str, limit: u64, hint: &'static str) -> Fail<'a> {
         Fail { at, kind: ErrorKind::Limit { what, limit, hint } }
+    }
+
+    /// Add the values of a parsed field to the file's total.
+    fn count_values<'a>(&mut self, at: &'a [u8], v: &FieldValue) -> Result<(), Fail<'a>> {
+        let n = match v {
+            FieldValue::MFInt32(v) => v.len(),
+            FieldValue::MFFloat(v) => v.len(),
+            FieldValue::MFTime(v) => v.len(),
+            FieldValue::MFVec2f(v) => v.len(),
+            FieldValue::MFVec3f(v) | FieldValue::MFColor(v) => v.len(),
+            FieldValue::MFRotation(v) => v.len(),
+            FieldValue::MFString(v) => v.len(),
+            FieldValue::SFImage(img) => img.pixels.len(),
+            FieldValue::Untyped(Untyped::Numbers { values, .. }) => values.len(),
+            FieldValue::Untyped(Untyped::Bools { values, .. }) => values.len(),
+            _ => 1,
+        };
+        self.values = self.values.saturating_add(n as u64);
+        if self.values > self.limits.max_total_values {
+            return Err(self.limit(at, "values in all fields", self.limits.max_total_values, HINT_TOTAL_VALUES));
+        }
+        Ok(())
     }
 
     fn count_node<'a>(&mut self, at: &'a [u8]) -> Result<(), Fail<'a>> {
@@ -318,7 +343,11 @@ impl<'s> Parser<'s> {
                 let (r, v) = self.mfnode(i)?;
                 Ok((r, FieldValue::MFNode(v)))
             }
-            t => values::value(i, t, &self.limits),
+            t => {
+                let (r, v) = values::value(i, t, &self.limits)?;
+                self.count_values(i, &v)?;
+                Ok((r, v))
+            }
         }
     }
 
@@ -344,6 +373,14 @@ impl<'s> Parser<'s> {
 
     /// A value whose type is unknown: classify by its first token (see [`Untyped`]).
     fn untyped_value<'a>(&mut self, i: &'a [u8]) -> Res<'a, FieldValue> {
+        let (r, v) = self.untyped_value_inner(i)?;
+        if matches!(v, FieldValue::Untyped(_)) {
+            self.count_values(i, &v)?;
+        }
+        Ok((r, v))
+    }
+
+    fn untyped_value_inner<'a>(&mut self, i: &'a [u8]) -> Res<'a, FieldValue> {
         let bracketed = i.first() == Some(&b'[');
         let body = if bracketed { ws(&i[1..]) } else { i };
         match body.first() {
