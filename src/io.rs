@@ -1,6 +1,11 @@
 //! Output safety: every file `fba` writes goes to a temporary file in the same folder and is
 //! renamed over the destination only when complete. On error the temporary file is removed
 //! and an existing destination is left untouched.
+//!
+//! The temporary file of `DIR/NAME` is `DIR/.NAME.fba-tmp.PID` ([`temp_path`]). A process killed
+//! by a signal that runs no destructors (SIGKILL; also SIGTERM/SIGINT, which `fba` does not
+//! catch) leaves it behind, beside the intact destination (KF-io-1); the next atomic write to
+//! the same destination removes such files whose process is gone (on systems with `/proc`).
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -38,15 +43,64 @@ pub struct AtomicFile {
     writer: Option<BufWriter<File>>,
 }
 
-impl AtomicFile {
-    /// Create the temporary file beside `dest`.
-    pub fn create(dest: &Path) -> Result<AtomicFile, IoError> {
-        let dir = match dest.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
+/// Marker in the name of every temporary file (`.NAME.fba-tmp.PID`).
+pub const TEMP_MARKER: &str = ".fba-tmp.";
+
+fn dir_and_name(dest: &Path) -> (PathBuf, String) {
+    let dir = match dest.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    (dir, name)
+}
+
+/// The temporary file process `pid` writes `dest` through: `DIR/.NAME.fba-tmp.PID`.
+pub fn temp_path(dest: &Path, pid: u32) -> PathBuf {
+    let (dir, name) = dir_and_name(dest);
+    dir.join(format!(".{name}{TEMP_MARKER}{pid}"))
+}
+
+/// Whether process `pid` is known to be gone (`None`: cannot tell, no `/proc`).
+fn process_gone(pid: u32) -> Option<bool> {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return None;
+    }
+    Some(!proc.join(pid.to_string()).exists())
+}
+
+/// Remove the temporary files of `dest` left by processes that are gone (killed before they
+/// could clean up). Files of live processes (another `fba` writing the same output) and of
+/// unknown state are kept. Returns the files removed.
+pub fn remove_stale_temps(dest: &Path) -> Vec<PathBuf> {
+    let (dir, name) = dir_and_name(dest);
+    let prefix = format!(".{name}{TEMP_MARKER}");
+    let mut removed = Vec::new();
+    let Ok(entries) = fs::read_dir(&dir) else { return removed };
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(pid) = file_name.to_str().and_then(|f| f.strip_prefix(&prefix)).and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
         };
-        let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-        let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+        if pid != std::process::id() && process_gone(pid) == Some(true) && entry.file_type().is_ok_and(|t| t.is_file())
+        {
+            let path = entry.path();
+            if fs::remove_file(&path).is_ok() {
+                removed.push(path);
+            }
+        }
+    }
+    removed
+}
+
+impl AtomicFile {
+    /// Create the temporary file beside `dest` ([`temp_path`]), after removing stale ones
+    /// ([`remove_stale_temps`]).
+    pub fn create(dest: &Path) -> Result<AtomicFile, IoError> {
+        remove_stale_temps(dest);
+        let temp = temp_path(dest, std::process::id());
         let file = File::create(&temp).map_err(|e| IoError::new(&temp, "cannot create temporary file", e))?;
         Ok(AtomicFile { dest: dest.to_path_buf(), temp, writer: Some(BufWriter::new(file)) })
     }
@@ -125,5 +179,34 @@ mod tests {
         assert_eq!(fs::read(&dest).unwrap(), b"first");
         let leftovers: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(leftovers.len(), 1, "temporary file left behind");
+    }
+
+    #[test]
+    fn temp_files_have_a_recognisable_name() {
+        let t = temp_path(Path::new("out/a.fba"), 42);
+        assert_eq!(t, Path::new("out/.a.fba.fba-tmp.42"));
+        assert_eq!(temp_path(Path::new("a.fap"), 7), Path::new("./.a.fap.fba-tmp.7"));
+    }
+
+    #[test]
+    fn stale_temps_of_dead_processes_are_removed_on_the_next_write() {
+        if process_gone(1).is_none() {
+            return; // no /proc: the cleanup is documented as Linux-only
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("out.fap");
+        // A PID above the kernel's maximum (2^22) is never alive.
+        let dead = temp_path(&dest, 4_194_304 + 17);
+        // PID 1 is always alive: its file (another writer) must stay.
+        let live = temp_path(&dest, 1);
+        // A temp of another output stays too.
+        let other = temp_path(&dir.path().join("other.fap"), 4_194_304 + 17);
+        for p in [&dead, &live, &other] {
+            fs::write(p, b"partial").unwrap();
+        }
+        write_atomic(&dest, b"new").unwrap();
+        assert_eq!(fs::read(&dest).unwrap(), b"new");
+        assert!(!dead.exists(), "stale temp of a dead process kept");
+        assert!(live.exists() && other.exists(), "temp of a live process or another output removed");
     }
 }

@@ -164,7 +164,7 @@ fn kill_encode_midway() -> (Vec<u8>, Vec<String>, bool) {
 fn wait_for_temp(dir: &Path, child: &mut std::process::Child) -> bool {
     // Polls the folder until the temporary file shows up or the child exits.
     loop {
-        if files_in(dir).iter().any(|f| f.ends_with(".tmp")) {
+        if files_in(dir).iter().any(|f| f.contains(fba::io::TEMP_MARKER)) {
             return true;
         }
         if child.try_wait().ok().flatten().is_some() {
@@ -191,12 +191,23 @@ fn killed_encode_leaves_output_whole() {
     eprintln!("temporary file seen before the kill: {temp_seen}; files after: {files:?}");
 }
 
-/// Known gap KF-io-1 (tests/malformed/KNOWN_FAILURES.md): a SIGKILL between the creation of
-/// the temporary file and the rename leaves `.NAME.PID.tmp` behind (no destructor runs).
+/// KF-io-1 (tests/malformed/KNOWN_FAILURES.md): a SIGKILL between the creation of the
+/// temporary file and the rename leaves `.NAME.fba-tmp.PID` behind (no destructor runs); the
+/// next write to the same output removes it.
 #[test]
-#[ignore = "known failure KF-io-1 (tests/malformed/KNOWN_FAILURES.md)"]
-fn killed_encode_leaves_no_temp_file() {
-    let (_, files, temp_seen) = kill_encode_midway();
-    assert!(temp_seen, "the kill came too late to test anything");
-    assert!(!files.iter().any(|f| f.ends_with(".tmp")), "temporary file left behind: {files:?}");
+fn killed_encode_temp_file_is_removed_by_the_next_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("long.fba");
+    let inp = dir.path().join("in.fap");
+    std::fs::write(&inp, small_fap()).unwrap();
+    // What a killed writer leaves: its temporary file, under a PID that no longer runs.
+    let dead = fba::io::temp_path(&out, 4_194_304 + 99);
+    std::fs::write(&dead, b"partial stream").unwrap();
+    std::fs::write(&out, PRECIOUS).unwrap();
+    let o = fba().args(["encode", &inp.to_string_lossy(), "-o", &out.to_string_lossy()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let files = files_in(dir.path());
+    if Path::new("/proc/self").exists() {
+        assert_eq!(files, vec!["in.fap".to_string(), "long.fba".to_string()], "stale temporary file kept");
+    }
 }
