@@ -310,10 +310,12 @@ impl EpfFile {
                     return Err(EpfApplyError::FrameNotFound { index, line, kind: "FAP", wanted });
                 }
                 cursor += 1;
-                for (i, &on) in ff.mask.iter().enumerate() {
+                for ((&on, &v), (hv, hm)) in
+                    ff.mask.iter().zip(&ff.values).zip(held.values.iter_mut().zip(held.mask.iter_mut()))
+                {
                     if on {
-                        held.values[i] = ff.values[i];
-                        held.mask[i] = true;
+                        *hv = v;
+                        *hm = true;
                     }
                 }
                 if ff.mask[0] {
@@ -336,9 +338,9 @@ impl EpfFile {
             let mut fr = FapFrame::new(wanted);
             fr.mask = m;
             fr.interpolate_groups = interp;
-            for (i, &on) in m.iter().enumerate() {
+            for ((&on, v), &h) in m.iter().zip(fr.values.iter_mut()).zip(&held.values) {
                 if on {
-                    fr.values[i] = held.values[i];
+                    *v = h;
                 }
             }
             if m[0] {
@@ -597,7 +599,8 @@ pub fn parse_epf_with(text: &[u8], source: &str, opts: &EpfOptions) -> Result<Ep
         opts: ReadOptions { limits: opts.limits, ..ReadOptions::default() },
         warnings: Warnings::default(),
     };
-    let fap_sizes: Vec<usize> = (0..NUM_FAP_GROUPS).map(|g| GROUP_START[g + 1] - GROUP_START[g]).collect();
+    let fap_sizes: Vec<usize> =
+        GROUP_START.windows(2).map(|w| w.get(1).zip(w.first()).map_or(0, |(b, a)| b - a)).collect();
     let bap_sizes: Vec<usize> = BAP_GROUPS.iter().map(|g| g.len()).collect();
     let mut frames: Vec<EpfFrame> = Vec::new();
     // Per frame: whether a range line was read before the quantiser line (VQ-18 / VQ-34).

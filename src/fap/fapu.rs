@@ -65,7 +65,7 @@ impl Fapu {
     pub fn from_feature_points(points: &[Option<[f32; 3]>; NUM_FEATURE_POINTS]) -> Result<Fapu, FapuError> {
         let get = |unit: &'static str, id: FeaturePointId| -> Result<[f64; 3], FapuError> {
             id.slot()
-                .and_then(|s| points[s])
+                .and_then(|s| points.get(s).copied().flatten())
                 .map(|p| [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])])
                 .ok_or(FapuError::MissingPoint { unit, point: id })
         };

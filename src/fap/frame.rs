@@ -88,20 +88,25 @@ impl FapFrame {
     /// Set FAP n (3..=68) and mask it. Returns false for numbers outside 3..=68.
     pub fn set(&mut self, fap: u8, value: i32) -> bool {
         match usize::from(fap).checked_sub(1) {
-            Some(i) if (2..NUM_FAPS).contains(&i) => {
-                self.mask[i] = true;
-                self.values[i] = value;
-                true
-            }
+            Some(i) if i >= 2 => match (self.mask.get_mut(i), self.values.get_mut(i)) {
+                (Some(m), Some(v)) => {
+                    *m = true;
+                    *v = value;
+                    true
+                }
+                _ => false,
+            },
             _ => false,
         }
     }
 
     /// Remove FAP n from the frame (its value becomes 0).
     pub fn clear(&mut self, fap: u8) {
-        if let Some(i) = usize::from(fap).checked_sub(1).filter(|&i| i < NUM_FAPS) {
-            self.mask[i] = false;
-            self.values[i] = 0;
+        if let Some(i) = usize::from(fap).checked_sub(1) {
+            if let (Some(m), Some(v)) = (self.mask.get_mut(i), self.values.get_mut(i)) {
+                *m = false;
+                *v = 0;
+            }
         }
     }
 
@@ -140,7 +145,9 @@ impl FapSequence {
 
     /// Union of the FAPs masked in any frame.
     pub fn used_faps(&self) -> Vec<u8> {
-        (1..=NUM_FAPS as u8).filter(|&n| self.frames.iter().any(|f| f.mask[usize::from(n) - 1])).collect()
+        (1..=NUM_FAPS as u8)
+            .filter(|&n| self.frames.iter().any(|f| f.mask.get(usize::from(n) - 1).copied().unwrap_or(false)))
+            .collect()
     }
 }
 

@@ -132,7 +132,7 @@ impl FeaturePointId {
         if self.index == 0 || self.index > size {
             return None;
         }
-        let offset: usize = FEATURE_POINT_GROUP_SIZES[..g].iter().map(|&s| usize::from(s)).sum();
+        let offset: usize = FEATURE_POINT_GROUP_SIZES.iter().take(g).map(|&s| usize::from(s)).sum();
         Some(offset + usize::from(self.index) - 1)
     }
 
@@ -1179,7 +1179,8 @@ pub fn group_of(number: u8) -> Option<u8> {
 /// FAP numbers of group g (1..=10), in order.
 pub fn group_faps(group: u8) -> std::ops::RangeInclusive<u8> {
     let g = usize::from(group).clamp(1, NUM_FAP_GROUPS);
-    (GROUP_START[g - 1] as u8 + 1)..=(GROUP_START[g] as u8)
+    let start = |k: usize| GROUP_START.get(k).map_or(0, |&s| s as u8);
+    (start(g - 1) + 1)..=start(g)
 }
 
 /// Left/right FAP pairs (left, right) that visage's `interpolateLR` copies (§1.8).

@@ -3,6 +3,8 @@
 
 use std::fmt;
 
+use super::lexer::head;
+
 /// What went wrong.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ErrorKind {
@@ -95,7 +97,7 @@ pub fn line_col(src: &[u8], offset: usize) -> (usize, usize) {
 pub fn describe(rest: &[u8]) -> String {
     let Some(&b) = rest.first() else { return "end of file".into() };
     if b >= 0x80 {
-        if let Err(e) = std::str::from_utf8(&rest[..rest.len().min(4)]) {
+        if let Err(e) = std::str::from_utf8(head(rest, rest.len().min(4))) {
             if e.valid_up_to() == 0 {
                 return format!("invalid UTF-8 byte 0x{b:02X}");
             }
@@ -105,6 +107,6 @@ pub fn describe(rest: &[u8]) -> String {
         return format!("control byte 0x{b:02X}");
     }
     let end = rest.iter().position(|&c| c.is_ascii_whitespace() || c == b',').unwrap_or(rest.len()).clamp(1, 24);
-    let tok = String::from_utf8_lossy(&rest[..end]);
+    let tok = String::from_utf8_lossy(head(rest, end));
     format!("'{tok}'")
 }

@@ -10,6 +10,19 @@ use nom::Parser;
 
 use super::error::ErrorKind;
 
+/// `i` without its first `n` bytes; the empty tail of `i` if it is shorter (slicing that
+/// cannot panic, keeping the position inside the input for error locations).
+#[inline]
+pub(crate) fn skip(i: &[u8], n: usize) -> &[u8] {
+    i.get(n..).or_else(|| i.get(i.len()..)).unwrap_or_default()
+}
+
+/// The first `n` bytes of `i` (all of `i` if it is shorter).
+#[inline]
+pub(crate) fn head(i: &[u8], n: usize) -> &[u8] {
+    i.get(..n).unwrap_or(i)
+}
+
 /// A failed scan: where (the rest of the input) and why.
 #[derive(Debug)]
 pub struct Fail<'a> {
@@ -37,10 +50,10 @@ pub fn bad_value<'a, T>(at: &'a [u8], message: String) -> Res<'a, T> {
 pub fn ws(mut i: &[u8]) -> &[u8] {
     loop {
         match i.first() {
-            Some(b' ' | b'\t' | b'\r' | b'\n' | b',') => i = &i[1..],
+            Some(b' ' | b'\t' | b'\r' | b'\n' | b',') => i = skip(i, 1),
             Some(b'#') => {
                 let n = i.iter().position(|&b| b == b'\n' || b == b'\r').unwrap_or(i.len());
-                i = &i[n..];
+                i = skip(i, n);
             }
             _ => return i,
         }
@@ -69,7 +82,7 @@ pub fn identifier(i: &[u8]) -> Res<'_, &str> {
     let Ok((rest, id)) = r else { return expected(i, "an identifier") };
     match std::str::from_utf8(id) {
         Ok(s) => Ok((rest, s)),
-        Err(e) => expected(&i[e.valid_up_to()..], "an identifier (valid UTF-8)"),
+        Err(e) => expected(skip(i, e.valid_up_to()), "an identifier (valid UTF-8)"),
     }
 }
 
@@ -88,7 +101,7 @@ pub fn keyword<'a>(i: &'a [u8], kw: &str) -> Option<&'a [u8]> {
 #[inline]
 pub fn punct(i: &[u8], c: u8) -> Res<'_, ()> {
     match i.first() {
-        Some(&b) if b == c => Ok((&i[1..], ())),
+        Some(&b) if b == c => Ok((skip(i, 1), ())),
         _ => expected(i, &format!("'{}'", c as char)),
     }
 }
@@ -96,11 +109,11 @@ pub fn punct(i: &[u8], c: u8) -> Res<'_, ()> {
 /// `"..."`: only `\"` and `\\` are escapes (any other `\x` yields `x`, VRML97 5.3.11).
 pub fn string(i: &[u8]) -> Res<'_, String> {
     let Some(b'"') = i.first() else { return expected(i, "a string") };
-    let body = &i[1..];
+    let body = skip(i, 1);
     let mut out: Vec<u8> = Vec::new();
     let mut k = 0;
     loop {
-        let r: nom::IResult<&[u8], &[u8]> = take_while(|b| b != b'"' && b != b'\\').parse(&body[k..]);
+        let r: nom::IResult<&[u8], &[u8]> = take_while(|b| b != b'"' && b != b'\\').parse(skip(body, k));
         let Ok((_, run)) = r else { return expected(i, "a string") };
         out.extend_from_slice(run);
         k += run.len();
@@ -111,21 +124,21 @@ pub fn string(i: &[u8]) -> Res<'_, String> {
                     out.push(c);
                     k += 2;
                 }
-                None => return expected(&body[body.len()..], "the closing '\"' of the string"),
+                None => return expected(skip(body, body.len()), "the closing '\"' of the string"),
             },
-            _ => return expected(&body[body.len()..], "the closing '\"' of the string"),
+            _ => return expected(skip(body, body.len()), "the closing '\"' of the string"),
         }
     }
-    let rest = &body[k + 1..];
+    let rest = skip(body, k + 1);
     match String::from_utf8(out) {
         Ok(s) => Ok((rest, s)),
         Err(_) => {
             // Point at the first invalid byte of the original text.
-            let off = match std::str::from_utf8(&body[..k]) {
+            let off = match std::str::from_utf8(head(body, k)) {
                 Err(e) => e.valid_up_to(),
                 Ok(_) => 0,
             };
-            expected(&body[off..], "valid UTF-8 in the string")
+            expected(skip(body, off), "valid UTF-8 in the string")
         }
     }
 }
@@ -250,7 +263,7 @@ pub fn float32(i: &[u8]) -> Res<'_, f32> {
     let v = if s.digits <= 7 && s.mantissa < (1 << 24) && (-10..=10).contains(&s.exp10) {
         // Both operands exact in f32: one IEEE operation rounds correctly.
         let m = s.mantissa as f32;
-        let p = POW10_F32[s.exp10.unsigned_abs() as usize];
+        let p = POW10_F32.get(s.exp10.unsigned_abs() as usize).copied().unwrap_or(1.0); // exp10 in -10..=10
         let v = if s.exp10 < 0 { m / p } else { m * p };
         if s.negative {
             -v
@@ -258,15 +271,15 @@ pub fn float32(i: &[u8]) -> Res<'_, f32> {
             v
         }
     } else {
-        match slow::<f32>(&i[..s.len]) {
+        match slow::<f32>(head(i, s.len)) {
             Some(v) => v,
             None => return expected(i, "a number"),
         }
     };
     if !v.is_finite() {
-        return bad_value(i, format!("{} does not fit a 32-bit float", String::from_utf8_lossy(&i[..s.len])));
+        return bad_value(i, format!("{} does not fit a 32-bit float", String::from_utf8_lossy(head(i, s.len))));
     }
-    Ok((&i[s.len..], v))
+    Ok((skip(i, s.len), v))
 }
 
 /// SFTime: C-style double.
@@ -275,7 +288,7 @@ pub fn float64(i: &[u8]) -> Res<'_, f64> {
     let Some(s) = scan_float(i) else { return expected(i, "a number") };
     let v = if s.digits <= 15 && s.mantissa < (1 << 53) && (-22..=22).contains(&s.exp10) {
         let m = s.mantissa as f64;
-        let p = POW10_F64[s.exp10.unsigned_abs() as usize];
+        let p = POW10_F64.get(s.exp10.unsigned_abs() as usize).copied().unwrap_or(1.0); // range checked above
         let v = if s.exp10 < 0 { m / p } else { m * p };
         if s.negative {
             -v
@@ -283,15 +296,15 @@ pub fn float64(i: &[u8]) -> Res<'_, f64> {
             v
         }
     } else {
-        match slow::<f64>(&i[..s.len]) {
+        match slow::<f64>(head(i, s.len)) {
             Some(v) => v,
             None => return expected(i, "a number"),
         }
     };
     if !v.is_finite() {
-        return bad_value(i, format!("{} does not fit a 64-bit float", String::from_utf8_lossy(&i[..s.len])));
+        return bad_value(i, format!("{} does not fit a 64-bit float", String::from_utf8_lossy(head(i, s.len))));
     }
-    Ok((&i[s.len..], v))
+    Ok((skip(i, s.len), v))
 }
 
 /// A raw integer: decimal (sign allowed) or `0x` hexadecimal (up to 32 bits). Hex values are
@@ -344,7 +357,7 @@ fn integer(i: &[u8]) -> Res<'_, i64> {
     }
     match i.get(k) {
         Some(&b) if !is_delimiter(b) || b == b'.' || b == b'\'' || b == b'\\' => expected(i, "an integer"),
-        _ => Ok((&i[k..], if negative { -v } else { v })),
+        _ => Ok((skip(i, k), if negative { -v } else { v })),
     }
 }
 

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use super::error::{describe, line_col, ErrorKind, VrmlError};
-use super::lexer::{self, expected, identifier, keyword, punct, string, ws, Fail, Res};
+use super::lexer::{self, expected, head, identifier, keyword, punct, skip, string, ws, Fail, Res};
 use super::limits::{ParseLimits, HINT_DEPTH, HINT_NODES, HINT_TOTAL_VALUES};
 use super::nodes;
 use super::proto;
@@ -156,7 +156,7 @@ impl<'s> Parser<'s> {
         }
         if top {
             if let Some(r) = bt_command(i)? {
-                let text = String::from_utf8_lossy(&i[..i.len() - r.len()]).into_owned();
+                let text = String::from_utf8_lossy(head(i, i.len() - r.len())).into_owned();
                 return Ok((r, Statement::BtCommand(text)));
             }
         }
@@ -259,7 +259,7 @@ impl<'s> Parser<'s> {
         let mut i = ws(i);
         loop {
             match i.first() {
-                Some(b'}') => return Ok((&i[1..], node)),
+                Some(b'}') => return Ok((skip(i, 1), node)),
                 None => return expected(i, "a field name or '}' closing the node"),
                 _ => {}
             }
@@ -357,11 +357,11 @@ impl<'s> Parser<'s> {
             let (r, n) = self.sfnode(i)?;
             return Ok((r, n.into_iter().collect()));
         }
-        let mut i = ws(&i[1..]);
+        let mut i = ws(skip(i, 1));
         let mut out = Vec::new();
         loop {
             match i.first() {
-                Some(b']') => return Ok((&i[1..], out)),
+                Some(b']') => return Ok((skip(i, 1), out)),
                 None => return expected(i, "a node or ']' closing the list"),
                 _ => {}
             }
@@ -382,9 +382,9 @@ impl<'s> Parser<'s> {
 
     fn untyped_value_inner<'a>(&mut self, i: &'a [u8]) -> Res<'a, FieldValue> {
         let bracketed = i.first() == Some(&b'[');
-        let body = if bracketed { ws(&i[1..]) } else { i };
+        let body = if bracketed { ws(skip(i, 1)) } else { i };
         match body.first() {
-            Some(b']') if bracketed => Ok((&body[1..], FieldValue::Untyped(Untyped::EmptyList))),
+            Some(b']') if bracketed => Ok((skip(body, 1), FieldValue::Untyped(Untyped::EmptyList))),
             Some(b'"') => self.typed_value(i, if bracketed { FieldType::MFString } else { FieldType::SFString }),
             _ if lexer::starts_number(body) => {
                 let mut values = Vec::new();
@@ -404,7 +404,7 @@ impl<'s> Parser<'s> {
                     if bracketed {
                         match j.first() {
                             Some(b']') => {
-                                j = &j[1..];
+                                j = skip(j, 1);
                                 break;
                             }
                             None => return expected(j, "']' closing the list"),
@@ -425,7 +425,7 @@ impl<'s> Parser<'s> {
                     j = ws(r);
                     if bracketed {
                         if let Some(b']') = j.first() {
-                            j = &j[1..];
+                            j = skip(j, 1);
                             break;
                         }
                     } else {
@@ -468,7 +468,7 @@ impl<'s> Parser<'s> {
         loop {
             i = ws(i);
             if let Some(b']') = i.first() {
-                return Ok((&i[1..], out));
+                return Ok((skip(i, 1), out));
             }
             let Some((r, access)) = access_keyword(i) else {
                 return expected(i, "eventIn, eventOut, field, exposedField or ']'");
@@ -515,7 +515,7 @@ impl<'s> Parser<'s> {
         let mut i = ws(i);
         loop {
             match i.first() {
-                Some(b'}') => return Ok((&i[1..], body)),
+                Some(b'}') => return Ok((skip(i, 1), body)),
                 None => return expected(i, "a node or '}' closing the PROTO body"),
                 _ => {}
             }
@@ -572,7 +572,7 @@ fn header(i: &[u8]) -> Res<'_, Option<String>> {
         return Ok((i, None));
     }
     let n = i.iter().position(|&b| b == b'\n' || b == b'\r').unwrap_or(i.len());
-    let line = &i[..n];
+    let line = head(i, n);
     let ok = line.starts_with(b"#VRML V2.0") || line.starts_with(b"#X3D V3.");
     if !ok {
         return Err(Fail {
@@ -584,8 +584,8 @@ fn header(i: &[u8]) -> Res<'_, Option<String>> {
         });
     }
     match std::str::from_utf8(line) {
-        Ok(s) => Ok((&i[n..], Some(s.trim_end().to_string()))),
-        Err(e) => expected(&i[e.valid_up_to()..], "a valid UTF-8 header line"),
+        Ok(s) => Ok((skip(i, n), Some(s.trim_end().to_string()))),
+        Err(e) => expected(skip(i, e.valid_up_to()), "a valid UTF-8 header line"),
     }
 }
 
@@ -618,16 +618,16 @@ fn bt_command(i: &[u8]) -> Result<Option<&[u8]>, Fail<'_>> {
             b'}' => {
                 depth -= 1;
                 if depth == 0 {
-                    return Ok(Some(&after[k + 1..]));
+                    return Ok(Some(skip(after, k + 1)));
                 }
             }
             b'"' => {
-                let (r, _) = string(&after[k..])?;
+                let (r, _) = string(skip(after, k))?;
                 k = after.len() - r.len();
                 continue;
             }
             b'#' => {
-                let n = after[k..].iter().position(|&c| c == b'\n').unwrap_or(after.len() - k);
+                let n = skip(after, k).iter().position(|&c| c == b'\n').unwrap_or(after.len() - k);
                 k += n;
                 continue;
             }
@@ -635,5 +635,5 @@ fn bt_command(i: &[u8]) -> Result<Option<&[u8]>, Fail<'_>> {
         }
         k += 1;
     }
-    expected(&after[after.len()..], "'}' closing the AT command block").map(|_: (&[u8], ())| None)
+    expected(skip(after, after.len()), "'}' closing the AT command block").map(|_: (&[u8], ())| None)
 }

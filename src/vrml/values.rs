@@ -1,7 +1,7 @@
 //! Field values of every non-node type (VRML97 5.2-5.3 / vrml-face-nodes.md §2.3): SF values
 //! and MF values written either as one bare value or as `[ v1, v2 ... ]`.
 
-use super::lexer::{self, bad_value, expected, float32, float64, int32, string, uint32, ws, Res};
+use super::lexer::{self, bad_value, expected, float32, float64, int32, skip, string, uint32, ws, Res};
 use super::limits::{ParseLimits, HINT_VALUES};
 use super::tree::{FieldType, FieldValue, SfImage};
 use super::ErrorKind;
@@ -68,14 +68,14 @@ fn mf<'a, T>(
         let (r, v) = item(i)?;
         return Ok((r, vec![v]));
     }
-    let mut i = ws(&i[1..]);
+    let mut i = ws(skip(i, 1));
     // Size hint from the remaining bytes keeps reallocations (and peak memory) low on big
     // arrays without trusting the input: at most one element per `hint_size` bytes.
     let mut out = Vec::new();
     let mut n: u64 = 0;
     loop {
         if let Some(b']') = i.first() {
-            return Ok((&i[1..], out));
+            return Ok((skip(i, 1), out));
         }
         if i.is_empty() {
             return expected(i, "']' closing the list");

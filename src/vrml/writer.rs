@@ -198,8 +198,8 @@ impl Writer {
     }
 
     fn strings(&mut self, v: &[String], level: usize) {
-        if v.len() == 1 {
-            fmt_string(&mut self.out, &v[0]);
+        if let [only] = v {
+            fmt_string(&mut self.out, only);
             return;
         }
         self.out.push('[');
