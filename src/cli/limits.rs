@@ -9,13 +9,13 @@ use crate::fap::text::ReadLimits;
 #[derive(Debug, Args)]
 pub struct ParamLimitArgs {
     /// Most frames a .fap/.bap/.epf file may have [default: 1000000].
-    #[arg(long, global = true, value_name = "N")]
+    #[arg(long, global = true, value_name = "N", help_heading = "Input limits")]
     pub max_param_frames: Option<usize>,
     /// Longest line of a .fap/.bap/.epf file, in bytes [default: 1048576].
-    #[arg(long, global = true, value_name = "BYTES")]
+    #[arg(long, global = true, value_name = "BYTES", help_heading = "Input limits")]
     pub max_param_line: Option<usize>,
     /// Largest .fap/.bap/.epf file read, in bytes [default: 268435456].
-    #[arg(long, global = true, value_name = "BYTES")]
+    #[arg(long, global = true, value_name = "BYTES", help_heading = "Input limits")]
     pub max_param_bytes: Option<u64>,
 }
 
