@@ -89,16 +89,19 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<Vec<Geometry>, ObjError> {
         };
         match keyword {
             "v" => {
-                let f = floats(words, 3)?;
-                v.push(Vec3::new(f[0], f[1], f[2]));
+                if let [x, y, z, ..] = *floats(words, 3)?.as_slice() {
+                    v.push(Vec3::new(x, y, z));
+                }
             }
             "vt" => {
-                let f = floats(words, 1)?;
-                vt.push(Vec2::new(f[0], f.get(1).copied().unwrap_or(0.0)));
+                if let [s, ref rest @ ..] = *floats(words, 1)?.as_slice() {
+                    vt.push(Vec2::new(s, rest.first().copied().unwrap_or(0.0)));
+                }
             }
             "vn" => {
-                let f = floats(words, 3)?;
-                vn.push(Vec3::new(f[0], f[1], f[2]));
+                if let [x, y, z, ..] = *floats(words, 3)?.as_slice() {
+                    vn.push(Vec3::new(x, y, z));
+                }
             }
             "o" | "g" => {
                 let name: Vec<&str> = words.collect();
@@ -137,9 +140,12 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<Vec<Geometry>, ObjError> {
                 if corners.len() < 3 {
                     return Err(err(line_no, format!("face has {} corners, needs at least 3", corners.len())));
                 }
-                if let Some(g) = groups.last_mut() {
-                    for k in 1..corners.len() - 1 {
-                        g.triangles.push([corners[0], corners[k], corners[k + 1]]);
+                if let (Some(g), Some((&c0, rest))) = (groups.last_mut(), corners.split_first()) {
+                    // A fan from the first corner.
+                    for w in rest.windows(2) {
+                        if let [b, c] = *w {
+                            g.triangles.push([c0, b, c]);
+                        }
                     }
                 }
             }

@@ -35,7 +35,9 @@ pub fn vertex_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
         };
         let n = (pb - pa).cross(pc - pa);
         for i in [a, b, c] {
-            acc[i] += n;
+            if let Some(s) = acc.get_mut(i) {
+                *s += n;
+            }
         }
     }
     acc.into_iter().map(|n| n.try_normalize().unwrap_or(Vec3::Z)).collect()
