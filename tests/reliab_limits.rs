@@ -134,10 +134,19 @@ use fba::fap::text::{ParamFileError, ReadLimits, ReadOptions};
 
 const GB: usize = 1 << 30;
 
+/// `prefix` then whole copies of `fill` up to `total` bytes, built in place (peak memory is the
+/// input itself, so a measured peak shows what the parser adds).
 fn repeat_to(prefix: &[u8], fill: &[u8], total: usize) -> Vec<u8> {
     let mut v = Vec::with_capacity(total);
     v.extend_from_slice(prefix);
-    v.extend_from_slice(&fill.repeat((total - prefix.len()) / fill.len()));
+    let count = (total - prefix.len()) / fill.len();
+    let chunk = fill.repeat(count.min((1 << 20) / fill.len() + 1));
+    let mut left = count;
+    while left > 0 {
+        let n = left.min(chunk.len() / fill.len());
+        v.extend_from_slice(&chunk[..n * fill.len()]);
+        left -= n;
+    }
     v
 }
 
