@@ -233,14 +233,16 @@ fn encode_and_decode_keep_output_on_error() {
     );
 }
 
-/// KF-io-2: `fba decode` deliberately writes the frames decoded before an error (salvage) and
-/// exits 1, so a failing run does replace an existing output. The file it writes is whole: a
-/// valid `.fap` of exactly the frames decoded, never a half-written one.
+/// A failing `fba decode` leaves an existing output untouched; `--salvage` writes the frames
+/// decoded before the error as a whole, valid `.fap` (and still exits 1).
 #[test]
-fn decode_salvage_on_error_writes_a_whole_file() {
+fn decode_failure_keeps_output_and_salvage_writes_a_whole_file() {
     let stream = std::fs::read(root().join("tests/vectors/fba/anger_q1_ip0.fba")).unwrap();
     let b = Bench::new("out.fap", &[("in.fba", &stream)]);
     let (ok, after, err) = b.run(&["decode", "{in.fba}", "-o", "{out}", "--max-frames", "2"]);
+    assert!(!ok && err.contains("frame limit of 2") && err.contains("--salvage"), "{err}");
+    assert_eq!(after, PRECIOUS, "existing output untouched");
+    let (ok, after, err) = b.run(&["decode", "{in.fba}", "-o", "{out}", "--max-frames", "2", "--salvage"]);
     assert!(!ok && err.contains("frame limit of 2"), "{err}");
     let f = fba::fap::parse_fap(&after, "out.fap").unwrap();
     assert_eq!(f.sequence.frames.len(), 2);

@@ -29,6 +29,10 @@ pub struct DecodeArgs {
     /// Corrected segment-end rewind for streams hit by VQ-14 (not visage behaviour).
     #[arg(long)]
     pub tolerant_rewind: bool,
+    /// On a damaged stream, still write the frames that decoded (and exit 1). Without it a
+    /// failing run writes nothing and leaves an existing output untouched.
+    #[arg(long)]
+    pub salvage: bool,
     /// Stop after this many frames.
     #[arg(long, default_value_t = 1_000_000)]
     pub max_frames: usize,
@@ -47,9 +51,13 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let mut out = bitstream::decode(&bytes, &opts);
     out.sequence.name = a.input.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     out.body.name.clone_from(&out.sequence.name);
-    if let Some(p) = &a.bap {
+    // Output safety (issue 10): a run with an error or a resynchronisation writes nothing
+    // unless --salvage asks for the frames that did decode.
+    let failed = out.error.is_some() || !out.resyncs.is_empty();
+    let write = !failed || (a.salvage && !out.frames.is_empty());
+    if let Some(p) = a.bap.as_ref().filter(|_| write) {
         crate::io::write_atomic(p, crate::bap::file::write_bap(&out.body).as_bytes())?;
-    } else if !out.body.frames.is_empty() {
+    } else if a.bap.is_none() && !out.body.frames.is_empty() {
         eprintln!(
             "fba: warning: the stream has BAPs ({} frames); write them with --bap OUT.bap",
             out.body.frames.len()
@@ -69,11 +77,8 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     } else {
         crate::fap::file::write_fap(&out.sequence)
     };
-    // Output safety (issue 10): an input of which not one frame decodes (not a stream, cut
-    // inside the header) leaves an existing output untouched instead of emptying it.
-    let nothing_decoded = out.error.is_some() && out.frames.is_empty();
     match &a.output {
-        Some(_) if nothing_decoded => {}
+        Some(_) if !write => {}
         Some(p) => crate::io::write_atomic(p, text.as_bytes())?,
         None if has_faps || a.json => super::dump::print_stdout(&text)?,
         None => {}
@@ -89,6 +94,9 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             r.resumed_at,
             r.frames_lost
         );
+    }
+    if failed && !write && a.output.is_some() {
+        eprintln!("fba: {} frames decoded; nothing written (--salvage writes them)", out.frames.len());
     }
     match out.error {
         None if !out.resyncs.is_empty() => Ok(ExitCode::from(1)),
