@@ -1,18 +1,29 @@
-//! Animation engine throughput: full 66-low-level-FAP frames on a ~6,000-vertex avatar.
+//! Animation engine throughput: full 66-low-level-FAP frames.
 //!
-//! Uses `samples/avatar.wrl` once it exists and the VRML loader is merged; until then the
-//! synthetic rigged head of `fba::animate::fixture` (70 x 70 face grid + two 552-vertex
-//! eyeballs = 6,004 world vertices, every low-level FAP rigged).
+//! Two avatars:
+//! * `sample`: `samples/avatar.wrl` (11 geometries, 6,102 vertices, 82 FaceDefTables; the
+//!   head Transform rotates every vertex in world space when FAPs 48-50 are set), the
+//!   figure the goal is stated for;
+//! * `synthetic`: the rigged head of `fba::animate::fixture` (`FixtureSize::BENCH`, 6,004
+//!   world vertices, every low-level FAP rigged on a 70 x 70 grid).
+//!
+//! Frames: `fixture::busy_frame(k)`, all 66 low-level FAPs set and changing every frame.
+//!
+//! Load-independent figure: `FBA_ANIMATE_DRIVER=<frames>` makes the bench binary pose that
+//! many frames of the sample avatar (after one warm-up frame) and exit without criterion, for
+//! `valgrind --tool=callgrind` (see BENCHMARKS.md, `## animate (engine)`).
 
+use std::path::Path;
 use std::time::Duration;
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{black_box, Criterion, Throughput};
 use fba::animate::fixture::{self, FixtureSize};
 use fba::animate::{Engine, FapState};
+use fba::face::Avatar;
 
-/// CPU time of the calling thread. The project machine is shared by several builds (load
-/// average 20 on 2 cores while this was written), so wall time mostly measures the wait for
-/// a core; the `*_cpu` benches report the time the engine actually ran.
+/// CPU time of the calling thread. The project machine is shared by several builds, so wall
+/// time mostly measures the wait for a core; the `*_cpu` benches report the time the engine
+/// actually ran.
 fn thread_cpu_time() -> Duration {
     let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
     // SAFETY: clock_gettime writes one timespec to a valid pointer.
@@ -23,27 +34,28 @@ fn thread_cpu_time() -> Duration {
     Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
 }
 
-fn bench(c: &mut Criterion) {
-    let avatar = fixture::synthetic_head(FixtureSize::BENCH);
+fn sample_avatar() -> Avatar {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/avatar.wrl");
+    Avatar::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn describe(name: &str, avatar: &Avatar) {
     let vertices: usize = avatar.instances.iter().map(|i| avatar.geometries[i.geometry].positions.len()).sum();
     let entries: usize = avatar.tables.iter().flat_map(|t| t.meshes.iter()).map(|m| m.coord_index.len()).sum();
     eprintln!(
-        "avatar: {vertices} world vertices, {entries} FaceDefMesh vertex entries, {} tables",
+        "{name}: {vertices} world vertices, {} tables, {entries} FaceDefMesh vertex entries",
         avatar.tables.len()
     );
+}
+
+fn bench_avatar(c: &mut Criterion, name: &str, avatar: &Avatar) {
+    describe(name, avatar);
     let frames: Vec<_> = (0..64).map(fixture::busy_frame).collect();
     let states: Vec<FapState> = frames.iter().map(FapState::from).collect();
-    let mut group = c.benchmark_group("animate");
+    let mut group = c.benchmark_group(format!("animate_{name}"));
     group.throughput(Throughput::Elements(1));
-    let mut engine = Engine::new(&avatar).expect("fixture is valid");
-    let mut k = 0;
-    group.bench_function("update_66_faps_6k_vertices", |b| {
-        b.iter(|| {
-            k = (k + 1) % states.len();
-            black_box(engine.update(&states[k]).meshes.len())
-        })
-    });
-    group.bench_function("update_66_faps_6k_vertices_cpu", |b| {
+    let mut engine = Engine::new(avatar).expect("avatar is valid");
+    group.bench_function("update_66_faps_cpu", |b| {
         b.iter_custom(|iters| {
             let start = thread_cpu_time();
             for i in 0..iters {
@@ -53,7 +65,14 @@ fn bench(c: &mut Criterion) {
             thread_cpu_time() - start
         })
     });
-    group.bench_function("pose_owned_66_faps_6k_vertices_cpu", |b| {
+    let mut k = 0;
+    group.bench_function("update_66_faps", |b| {
+        b.iter(|| {
+            k = (k + 1) % states.len();
+            black_box(engine.update(&states[k]).meshes.len())
+        })
+    });
+    group.bench_function("pose_owned_66_faps_cpu", |b| {
         b.iter_custom(|iters| {
             let start = thread_cpu_time();
             for i in 0..iters {
@@ -62,16 +81,40 @@ fn bench(c: &mut Criterion) {
             thread_cpu_time() - start
         })
     });
-    let mut k = 0;
-    group.bench_function("pose_owned_66_faps_6k_vertices", |b| {
-        b.iter(|| {
-            k = (k + 1) % frames.len();
-            black_box(engine.pose(&frames[k]))
+    group.bench_function("engine_new_cpu", |b| {
+        b.iter_custom(|iters| {
+            let start = thread_cpu_time();
+            for _ in 0..iters {
+                black_box(Engine::new(avatar).map(|e| e.options().sign).ok());
+            }
+            thread_cpu_time() - start
         })
     });
-    group.bench_function("engine_new", |b| b.iter(|| black_box(Engine::new(&avatar).map(|e| e.options().sign))));
     group.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// `FBA_ANIMATE_DRIVER=<frames>`: pose that many frames of the sample avatar, no criterion.
+fn driver(frames: u32) {
+    let avatar = sample_avatar();
+    describe("sample", &avatar);
+    let states: Vec<FapState> = (0..64).map(|k| FapState::from(&fixture::busy_frame(k))).collect();
+    let mut engine = Engine::new(&avatar).expect("avatar is valid");
+    black_box(engine.update(&states[63]).meshes.len());
+    let mut sum = 0.0f32;
+    for i in 0..frames {
+        let pose = engine.update(&states[i as usize % states.len()]);
+        sum += pose.meshes.first().and_then(|m| m.positions.first()).map_or(0.0, |p| p.x);
+    }
+    eprintln!("posed {frames} frames (checksum {sum})");
+}
+
+fn main() {
+    if let Some(n) = std::env::var("FBA_ANIMATE_DRIVER").ok().and_then(|v| v.parse().ok()) {
+        driver(n);
+        return;
+    }
+    let mut c = Criterion::default().configure_from_args();
+    bench_avatar(&mut c, "sample", &sample_avatar());
+    bench_avatar(&mut c, "synthetic", &fixture::synthetic_head(FixtureSize::BENCH));
+    c.final_summary();
+}

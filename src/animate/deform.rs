@@ -240,6 +240,16 @@ impl CompiledMesh {
         (c + d * s.offset).into()
     }
 
+    /// Vertex indices, integrals at the lower border and slopes of interval `j` (empty
+    /// slices for an interval that does not exist): the engine's inner loop reads these.
+    pub fn interval(&self, j: usize) -> (&[u32], &[Vec3A], &[Vec3A]) {
+        let v = self.coord_index.len();
+        let range = j.checked_mul(v).and_then(|a| Some(a..a.checked_add(v)?));
+        let cum = range.clone().and_then(|r| self.cum.get(r)).unwrap_or(&[]);
+        let slope = range.and_then(|r| self.slope.get(r)).unwrap_or(&[]);
+        (&self.coord_index, cum, slope)
+    }
+
     /// `(vertex index, cum, slope)` rows of segment `s`, for the engine's inner loop.
     pub fn rows(&self, s: Segment) -> impl Iterator<Item = (usize, Vec3A, Vec3A)> + '_ {
         let v = self.coord_index.len();

@@ -84,14 +84,27 @@ struct Rig {
     order: Vec<usize>,
 }
 
+/// Per-vertex accumulator of one frame: the summed FaceDefMesh displacement, valid when
+/// `touched` is the frame's stamp, and whether a sent low-level FAP moved the vertex
+/// (`priority` = stamp). One record per vertex, so the inner loop does one bounds check.
+#[derive(Clone, Copy, Debug, Default)]
+struct Slot {
+    acc: Vec3A,
+    touched: u32,
+    priority: u32,
+}
+
 #[derive(Clone, Debug)]
 struct GeomState {
+    /// Current local positions.
     pos: Vec<Vec3A>,
-    touched: Vec<u32>,
-    priority: Vec<u32>,
+    slots: Vec<Slot>,
+    /// Vertices some table moved this frame / the previous frame.
     moved: Vec<u32>,
     prev_moved: Vec<u32>,
+    /// Vertices whose position changed this frame.
     dirty: Vec<u32>,
+    /// Vertices whose normal was recomputed this frame.
     changed: Vec<u32>,
     normals: NormalCache,
 }
@@ -101,7 +114,12 @@ struct GeomState {
 struct Scratch {
     geoms: Vec<GeomState>,
     stamp: u32,
-    worlds: Vec<Option<Mat4>>,
+    /// World matrix each instance was last written with, and its normal transform.
+    worlds: Vec<Option<(Mat4, NormalXf)>>,
+    drives: Vec<DrivenField>,
+    xf: transform::TransformScratch,
+    locals: Vec<Mat4>,
+    world: Vec<Mat4>,
     pose: Pose,
 }
 
@@ -221,21 +239,32 @@ impl Engine {
                     .map(|n| n.iter().map(|&v| Vec3A::from(v)).collect())
             })
             .collect();
-        let geoms = avatar
+        let mut geoms = avatar
             .geometries
             .iter()
             .zip(neutral.iter())
             .map(|(g, pos)| GeomState {
                 pos: pos.clone(),
-                touched: vec![0; g.positions.len()],
-                priority: vec![0; g.positions.len()],
+                slots: vec![Slot::default(); g.positions.len()],
                 moved: Vec::new(),
                 prev_moved: Vec::new(),
                 dirty: Vec::new(),
                 changed: Vec::new(),
                 normals: NormalCache::new(pos, &g.triangles),
             })
-            .collect();
+            .collect::<Vec<_>>();
+        // The vertices each geometry's tables can move: the normal cache's region.
+        let mut movable: Vec<Vec<u32>> = vec![Vec::new(); geoms.len()];
+        for d in &meshes {
+            if let Some(m) = movable.get_mut(d.mesh.geometry) {
+                m.extend_from_slice(&d.mesh.coord_index);
+            }
+        }
+        for (g, m) in geoms.iter_mut().zip(movable.iter_mut()) {
+            m.sort_unstable();
+            m.dedup();
+            g.normals.set_region(m);
+        }
         let pose = Pose {
             meshes: instances
                 .iter()
@@ -256,7 +285,17 @@ impl Engine {
             nodes: avatar.transforms.clone(),
             order,
         };
-        Ok(Engine { rig: Arc::new(rig), scratch: Scratch { geoms, stamp: 0, worlds, pose } })
+        let scratch = Scratch {
+            geoms,
+            stamp: 0,
+            worlds,
+            drives: Vec::new(),
+            xf: transform::TransformScratch::default(),
+            locals: Vec::new(),
+            world: Vec::new(),
+            pose,
+        };
+        Ok(Engine { rig: Arc::new(rig), scratch })
     }
 
     /// The options the engine was prepared with.
@@ -293,14 +332,18 @@ impl Engine {
 
     /// Pose a state as given (no completion) and return the engine's own buffers: the
     /// allocation-free path for players.
+    ///
+    /// Work is proportional to what changed: the FaceDefMesh rows of the FAPs that are not 0,
+    /// the vertices whose position differs from the previous frame (and the triangles and
+    /// normals around them), and the world transform of those vertices unless the mesh's
+    /// world matrix changed (then the whole instance).
     pub fn update(&mut self, state: &FapState) -> &Pose {
         let rig = &*self.rig;
         let sc = &mut self.scratch;
         sc.stamp = sc.stamp.wrapping_add(1);
         if sc.stamp == 0 {
             for g in &mut sc.geoms {
-                g.touched.fill(0);
-                g.priority.fill(0);
+                g.slots.fill(Slot::default());
             }
             sc.stamp = 1;
         }
@@ -316,80 +359,102 @@ impl Engine {
                 continue;
             }
             let Some(g) = sc.geoms.get_mut(d.mesh.geometry) else { continue };
-            let Some(neutral) = rig.neutral.get(d.mesh.geometry) else { continue };
             let seg = d.mesh.segment(f);
-            let t = seg.offset;
-            let mark = priority && d.source.has_priority(state);
-            let skip = priority && d.source.is_high_level();
-            for (v, c, s) in d.mesh.rows(seg) {
-                if skip && g.priority[v] == stamp {
-                    continue;
-                }
-                if mark {
-                    g.priority[v] = stamp;
-                }
-                if g.touched[v] != stamp {
-                    g.touched[v] = stamp;
-                    g.pos[v] = neutral[v];
-                    g.moved.push(v as u32);
-                }
-                g.pos[v] += c + s * t;
-            }
+            let (index, cum, slope) = d.mesh.interval(seg.interval);
+            let rows = index.iter().zip(cum.iter().zip(slope.iter()));
+            let mode = if priority && d.source.has_priority(state) {
+                Accumulate::Mark
+            } else if priority && d.source.is_high_level() {
+                Accumulate::Yield
+            } else {
+                Accumulate::Plain
+            };
+            accumulate(&mut g.slots, &mut g.moved, rows, seg.offset, stamp, mode);
         }
         for (gi, g) in sc.geoms.iter_mut().enumerate() {
             g.dirty.clear();
             g.changed.clear();
-            if !rig.deformable[gi] {
-                continue;
-            }
-            g.dirty.extend_from_slice(&g.moved);
-            for &v in &g.prev_moved {
-                if g.touched[v as usize] != stamp {
-                    g.pos[v as usize] = rig.neutral[gi][v as usize];
-                    g.dirty.push(v);
+            let (Some(true), Some(neutral)) = (rig.deformable.get(gi), rig.neutral.get(gi)) else { continue };
+            let GeomState { pos, slots, moved, prev_moved, dirty, changed, normals } = g;
+            for &v in moved.iter() {
+                let (Some(p), Some(s), Some(&n)) =
+                    (pos.get_mut(v as usize), slots.get(v as usize), neutral.get(v as usize))
+                else {
+                    continue;
+                };
+                let q = n + s.acc;
+                if q != *p {
+                    *p = q;
+                    dirty.push(v);
                 }
             }
-            let GeomState { normals, pos, dirty, changed, .. } = g;
+            for &v in prev_moved.iter() {
+                let (Some(p), Some(s), Some(&n)) =
+                    (pos.get_mut(v as usize), slots.get(v as usize), neutral.get(v as usize))
+                else {
+                    continue;
+                };
+                if s.touched != stamp && *p != n {
+                    *p = n;
+                    dirty.push(v);
+                }
+            }
             normals.update(pos, dirty, changed);
         }
-        let drives = drives(rig, state);
-        let world = if drives.is_empty() && rig.nodes.is_empty() {
-            Vec::new()
-        } else {
-            let locals = transform::driven_local_matrices(
+        drives_into(rig, state, &mut sc.drives);
+        if !rig.nodes.is_empty() {
+            transform::driven_local_matrices_into(
                 &rig.nodes,
-                &drives,
+                &sc.drives,
                 rig.options.transform_mode,
                 rig.options.scale_reading,
+                &mut sc.xf,
+                &mut sc.locals,
             );
-            transform::world_matrices(&rig.nodes, &locals, &rig.order)
-        };
+            transform::world_matrices_into(&rig.nodes, &sc.locals, &rig.order, &mut sc.world);
+        }
         for (i, &(gi, parent)) in rig.instances.iter().enumerate() {
-            let m = parent.and_then(|p| world.get(p).copied()).unwrap_or(Mat4::IDENTITY);
-            let (Some(g), Some(out)) = (sc.geoms.get(gi), sc.pose.meshes.get_mut(i)) else { continue };
+            let m = parent.and_then(|p| sc.world.get(p).copied()).unwrap_or(Mat4::IDENTITY);
+            let (Some(g), Some(out), Some(last)) = (sc.geoms.get(gi), sc.pose.meshes.get_mut(i), sc.worlds.get_mut(i))
+            else {
+                continue;
+            };
             let normal_src: &[Vec3A] = match rig.authored.get(gi) {
                 Some(Some(n)) => n,
                 _ => g.normals.normals(),
             };
-            let same = sc.worlds[i] == Some(m);
-            let nm = normal_matrix(m);
-            if !same || out.positions.len() != g.pos.len() {
-                out.positions.clear();
-                out.positions.extend(g.pos.iter().map(|&p| Vec3::from(m.transform_point3a(p))));
-                out.normals.clear();
-                out.normals.extend(normal_src.iter().map(|&n| nm.apply(n)));
-            } else {
-                for &v in g.dirty.iter().chain(g.changed.iter()) {
-                    let v = v as usize;
-                    if let (Some(o), Some(&p)) = (out.positions.get_mut(v), g.pos.get(v)) {
-                        *o = m.transform_point3a(p).into();
+            match *last {
+                Some((w, nm)) if w == m && out.positions.len() == g.pos.len() => {
+                    for &v in &g.dirty {
+                        if let (Some(o), Some(&p)) = (out.positions.get_mut(v as usize), g.pos.get(v as usize)) {
+                            *o = m.transform_point3a(p).into();
+                        }
                     }
-                    if let (Some(o), Some(&n)) = (out.normals.get_mut(v), normal_src.get(v)) {
-                        *o = nm.apply(n);
+                    for &v in &g.changed {
+                        if let (Some(o), Some(&n)) = (out.normals.get_mut(v as usize), normal_src.get(v as usize)) {
+                            *o = nm.apply(n);
+                        }
                     }
                 }
+                _ => {
+                    let nm = normal_matrix(m);
+                    out.positions.resize(g.pos.len(), Vec3::ZERO);
+                    for (o, &p) in out.positions.iter_mut().zip(g.pos.iter()) {
+                        *o = m.transform_point3a(p).into();
+                    }
+                    out.normals.resize(normal_src.len(), Vec3::ZERO);
+                    if nm.renormalise {
+                        for (o, &n) in out.normals.iter_mut().zip(normal_src.iter()) {
+                            *o = (nm.mat * n).try_normalize().unwrap_or(Vec3A::Z).into();
+                        }
+                    } else {
+                        for (o, &n) in out.normals.iter_mut().zip(normal_src.iter()) {
+                            *o = (nm.mat * n).into();
+                        }
+                    }
+                    *last = Some((m, nm));
+                }
             }
-            sc.worlds[i] = Some(m);
         }
         &sc.pose
     }
@@ -452,8 +517,15 @@ impl Engine {
 
 /// The Transform fields driven by `state` (priority rule of [`HighLevelMix`] applied).
 fn drives(rig: &Rig, state: &FapState) -> Vec<DrivenField> {
+    let mut out = Vec::with_capacity(rig.transforms.len());
+    drives_into(rig, state, &mut out);
+    out
+}
+
+/// [`drives`] into a reused buffer (cleared first).
+fn drives_into(rig: &Rig, state: &FapState, drives: &mut Vec<DrivenField>) {
+    drives.clear();
     let priority = rig.options.high_level == HighLevelMix::LowLevelPriority;
-    let mut drives = Vec::with_capacity(rig.transforms.len());
     let replace = rig.options.transform_mode == transform::TransformMode::Replace;
     for d in &rig.transforms {
         let set = match d.source {
@@ -476,7 +548,67 @@ fn drives(rig: &Rig, state: &FapState) -> Vec<DrivenField> {
         }
         drives.push(DrivenField { transform: d.transform, def: d.def, amount: f * d.unit });
     }
-    drives
+}
+
+/// How one table's rows enter the accumulators ([`HighLevelMix::LowLevelPriority`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Accumulate {
+    /// Add.
+    Plain,
+    /// Add and mark the vertex as moved by a sent low-level FAP.
+    Mark,
+    /// Add unless a sent low-level FAP moved the vertex (FAPs 1 / 2).
+    Yield,
+}
+
+/// Add `cum + slope * t` of every row to its vertex's accumulator; the first row reaching a
+/// vertex in this frame (stamp) starts it and records the vertex in `moved`. One loop per
+/// mode, so the per-row work has no mode branch.
+#[inline]
+fn accumulate<'a>(
+    slots: &mut [Slot],
+    moved: &mut Vec<u32>,
+    rows: impl Iterator<Item = (&'a u32, (&'a Vec3A, &'a Vec3A))>,
+    t: f32,
+    stamp: u32,
+    mode: Accumulate,
+) {
+    #[inline(always)]
+    fn add(s: &mut Slot, v: u32, d: Vec3A, stamp: u32, moved: &mut Vec<u32>) {
+        if s.touched == stamp {
+            s.acc += d;
+        } else {
+            s.touched = stamp;
+            s.acc = d;
+            moved.push(v);
+        }
+    }
+    match mode {
+        Accumulate::Plain => {
+            for (&v, (&c, &d)) in rows {
+                if let Some(s) = slots.get_mut(v as usize) {
+                    add(s, v, c + d * t, stamp, moved);
+                }
+            }
+        }
+        Accumulate::Mark => {
+            for (&v, (&c, &d)) in rows {
+                if let Some(s) = slots.get_mut(v as usize) {
+                    s.priority = stamp;
+                    add(s, v, c + d * t, stamp, moved);
+                }
+            }
+        }
+        Accumulate::Yield => {
+            for (&v, (&c, &d)) in rows {
+                if let Some(s) = slots.get_mut(v as usize) {
+                    if s.priority != stamp {
+                        add(s, v, c + d * t, stamp, moved);
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// [`Engine::deformed_avatar`] for one decoded frame, with completion (FIT, left/right copy).
@@ -507,7 +639,7 @@ fn unit_size(avatar: &Avatar, table: usize, id: u8) -> Result<f64, AnimateError>
 
 /// How normals go to world space: the inverse-transpose of the upper 3x3, renormalised
 /// unless it is a rotation.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct NormalXf {
     mat: Mat3A,
     renormalise: bool,

@@ -22,6 +22,10 @@ pub struct NormalCache {
     tri_stamp: Vec<u32>,
     vert_stamp: Vec<u32>,
     stamp: u32,
+    /// Triangles with a corner that can move, ascending ([`NormalCache::set_region`]).
+    region_tris: Vec<u32>,
+    /// Corners of `region_tris`, ascending: the normals a moving region can change.
+    region_verts: Vec<u32>,
 }
 
 impl NormalCache {
@@ -63,6 +67,8 @@ impl NormalCache {
             tri_stamp: vec![0; triangles.len()],
             vert_stamp: vec![0; n],
             stamp: 0,
+            region_tris: (0..triangles.len() as u32).collect(),
+            region_verts: (0..n as u32).collect(),
         };
         for v in 0..n {
             cache.normals[v] = cache.vertex_normal(v);
@@ -70,16 +76,45 @@ impl NormalCache {
         cache
     }
 
+    /// Restrict the region pass to the triangles around `movable` (the vertices that can
+    /// ever be dirty; by default every vertex can). Indices past the mesh are ignored.
+    pub fn set_region(&mut self, movable: &[u32]) {
+        self.next_stamp();
+        let stamp = self.stamp;
+        let mut tris = Vec::new();
+        for &v in movable {
+            let (Some(&a), Some(&b)) = (self.offsets.get(v as usize), self.offsets.get(v as usize + 1)) else {
+                continue;
+            };
+            for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
+                if let Some(s) = self.tri_stamp.get_mut(t as usize) {
+                    if *s != stamp {
+                        *s = stamp;
+                        tris.push(t);
+                    }
+                }
+            }
+        }
+        tris.sort_unstable();
+        let mut verts: Vec<u32> =
+            tris.iter().filter_map(|&t| self.triangles.get(t as usize)).flat_map(|t| t.iter().copied()).collect();
+        verts.sort_unstable();
+        verts.dedup();
+        self.region_tris = tris;
+        self.region_verts = verts;
+    }
+
     /// Current unit normals.
     pub fn normals(&self) -> &[Vec3A] {
         &self.normals
     }
 
+    #[inline]
     fn vertex_normal(&self, v: usize) -> Vec3A {
-        let (a, b) = (self.offsets[v] as usize, self.offsets[v + 1] as usize);
+        let (Some(&a), Some(&b)) = (self.offsets.get(v), self.offsets.get(v + 1)) else { return Vec3A::Z };
         let mut acc = Vec3A::ZERO;
-        for &t in self.incident.get(a..b).unwrap_or(&[]) {
-            acc += self.face[t as usize];
+        for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
+            acc += self.face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
         }
         acc.try_normalize().unwrap_or(Vec3A::Z)
     }
@@ -94,30 +129,28 @@ impl NormalCache {
     }
 
     /// Update after the vertices in `dirty` moved to `positions`; pushes every vertex whose
-    /// normal was recomputed onto `changed`.
+    /// normal was recomputed onto `changed`. Dirty vertices must lie in the region
+    /// ([`NormalCache::set_region`]).
     pub fn update(&mut self, positions: &[Vec3A], dirty: &[u32], changed: &mut Vec<u32>) {
         if dirty.is_empty() {
             return;
         }
-        // Most of the mesh moved: one linear pass over all triangles and vertices is cheaper
-        // than the stamped one-ring walk (and gives the same values).
-        if dirty.len().saturating_mul(FULL_PASS_DENOMINATOR) > self.normals.len() {
-            // Scatter in triangle order: the same sums, in the same order, as the CSR walk.
-            let acc = &mut self.normals;
-            acc.fill(Vec3A::ZERO);
-            for (f, t) in self.face.iter_mut().zip(self.triangles.iter()) {
-                let n = face_normal(positions, t);
-                *f = n;
-                for c in t {
-                    if let Some(a) = acc.get_mut(*c as usize) {
-                        *a += n;
-                    }
+        // Most of the region moved: one pass over the region's triangles and corners is
+        // cheaper than the stamped one-ring walk, and gives the same values (every normal is
+        // the sum of its incident face normals in triangle order either way).
+        if dirty.len().saturating_mul(REGION_PASS_DENOMINATOR) > self.region_verts.len() {
+            for &t in &self.region_tris {
+                if let (Some(f), Some(tri)) = (self.face.get_mut(t as usize), self.triangles.get(t as usize)) {
+                    *f = face_normal(positions, tri);
                 }
             }
-            for a in acc.iter_mut() {
-                *a = a.try_normalize().unwrap_or(Vec3A::Z);
+            for &v in &self.region_verts {
+                let n = self.vertex_normal(v as usize);
+                if let Some(o) = self.normals.get_mut(v as usize) {
+                    *o = n;
+                }
             }
-            changed.extend(0..self.normals.len() as u32);
+            changed.extend_from_slice(&self.region_verts);
             return;
         }
         self.next_stamp();
@@ -126,31 +159,42 @@ impl NormalCache {
         for &v in dirty {
             let v = v as usize;
             let (Some(&a), Some(&b)) = (self.offsets.get(v), self.offsets.get(v + 1)) else { continue };
-            for i in a as usize..b as usize {
-                let t = self.incident[i] as usize;
-                if self.tri_stamp[t] == stamp {
+            for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
+                let t = t as usize;
+                let (Some(ts), Some(tri), Some(f)) =
+                    (self.tri_stamp.get_mut(t), self.triangles.get(t), self.face.get_mut(t))
+                else {
+                    continue;
+                };
+                if *ts == stamp {
                     continue;
                 }
-                self.tri_stamp[t] = stamp;
-                let tri = self.triangles[t];
-                self.face[t] = face_normal(positions, &tri);
-                for c in tri {
-                    if self.vert_stamp[c as usize] != stamp {
-                        self.vert_stamp[c as usize] = stamp;
-                        changed.push(c);
+                *ts = stamp;
+                *f = face_normal(positions, tri);
+                for &c in tri {
+                    if let Some(vs) = self.vert_stamp.get_mut(c as usize) {
+                        if *vs != stamp {
+                            *vs = stamp;
+                            changed.push(c);
+                        }
                     }
                 }
             }
         }
-        for &v in &changed[start..] {
-            self.normals[v as usize] = self.vertex_normal(v as usize);
+        for i in start..changed.len() {
+            let v = changed[i] as usize;
+            let n = self.vertex_normal(v);
+            if let Some(o) = self.normals.get_mut(v) {
+                *o = n;
+            }
         }
     }
 }
 
-/// A dirty set larger than 1 / this of the vertices takes the full pass.
-const FULL_PASS_DENOMINATOR: usize = 4;
+/// A dirty set larger than 1 / this of the region's vertices takes the region pass.
+const REGION_PASS_DENOMINATOR: usize = 3;
 
+#[inline]
 fn face_normal(p: &[Vec3A], t: &[u32; 3]) -> Vec3A {
     match (p.get(t[0] as usize), p.get(t[1] as usize), p.get(t[2] as usize)) {
         (Some(&a), Some(&b), Some(&c)) => (b - a).cross(c - a),

@@ -60,16 +60,10 @@ struct Accum {
     scale: Option<Vec3>,
 }
 
-/// Every Transform with the driven fields applied (the VRML field values a deformed avatar
-/// is written with). `drives` must name transforms that exist (the engine validates);
-/// others are ignored.
-pub fn driven_nodes(
-    nodes: &[TransformNode],
-    drives: &[DrivenField],
-    mode: TransformMode,
-    scale: ScaleReading,
-) -> Vec<TransformNode> {
-    let mut acc = vec![Accum::default(); nodes.len()];
+/// Accumulate `drives` per Transform into `acc` (resized to `len`, reset).
+fn accumulate(len: usize, drives: &[DrivenField], scale: ScaleReading, acc: &mut Vec<Accum>) {
+    acc.clear();
+    acc.resize(len, Accum::default());
     for d in drives {
         let Some(a) = acc.get_mut(d.transform) else { continue };
         match d.def {
@@ -92,36 +86,49 @@ pub fn driven_nodes(
             }
         }
     }
+}
+
+/// `node`'s (rotation, translation, scale) fields with the accumulated drives applied.
+fn driven_fields(node: &TransformNode, a: &Accum, mode: TransformMode) -> (Quat, Vec3, Vec3) {
+    let (mut r, mut t, mut s) = (node.rotation, node.translation, node.scale);
+    match mode {
+        TransformMode::Compose => {
+            if let Some(q) = a.rotation {
+                r = (q * r).normalize();
+            }
+            if let Some(v) = a.translation {
+                t += v;
+            }
+            if let Some(v) = a.scale {
+                s *= v;
+            }
+        }
+        TransformMode::Replace => {
+            r = a.rotation.unwrap_or(r);
+            t = a.translation.unwrap_or(t);
+            s = a.scale.unwrap_or(s);
+        }
+    }
+    (r, t, s)
+}
+
+/// Every Transform with the driven fields applied (the VRML field values a deformed avatar
+/// is written with). `drives` must name transforms that exist (the engine validates);
+/// others are ignored.
+pub fn driven_nodes(
+    nodes: &[TransformNode],
+    drives: &[DrivenField],
+    mode: TransformMode,
+    scale: ScaleReading,
+) -> Vec<TransformNode> {
+    let mut acc = Vec::new();
+    accumulate(nodes.len(), drives, scale, &mut acc);
     nodes
         .iter()
         .zip(acc.iter())
         .map(|(node, a)| {
-            let mut n = node.clone();
-            match mode {
-                TransformMode::Compose => {
-                    if let Some(r) = a.rotation {
-                        n.rotation = (r * n.rotation).normalize();
-                    }
-                    if let Some(t) = a.translation {
-                        n.translation += t;
-                    }
-                    if let Some(s) = a.scale {
-                        n.scale *= s;
-                    }
-                }
-                TransformMode::Replace => {
-                    if let Some(r) = a.rotation {
-                        n.rotation = r;
-                    }
-                    if let Some(t) = a.translation {
-                        n.translation = t;
-                    }
-                    if let Some(s) = a.scale {
-                        n.scale = s;
-                    }
-                }
-            }
-            n
+            let (rotation, translation, scale) = driven_fields(node, a, mode);
+            TransformNode { rotation, translation, scale, ..node.clone() }
         })
         .collect()
 }
@@ -133,7 +140,42 @@ pub fn driven_local_matrices(
     mode: TransformMode,
     scale: ScaleReading,
 ) -> Vec<Mat4> {
-    driven_nodes(nodes, drives, mode, scale).iter().map(TransformNode::local_matrix).collect()
+    let mut out = Vec::new();
+    driven_local_matrices_into(nodes, drives, mode, scale, &mut TransformScratch::default(), &mut out);
+    out
+}
+
+/// Reusable buffers of [`driven_local_matrices_into`].
+#[derive(Clone, Debug, Default)]
+pub struct TransformScratch {
+    acc: Vec<Accum>,
+}
+
+/// [`driven_local_matrices`] into `out` (cleared first), allocation-free once the buffers
+/// have grown: the engine's per-frame path.
+pub fn driven_local_matrices_into(
+    nodes: &[TransformNode],
+    drives: &[DrivenField],
+    mode: TransformMode,
+    scale: ScaleReading,
+    scratch: &mut TransformScratch,
+    out: &mut Vec<Mat4>,
+) {
+    accumulate(nodes.len(), drives, scale, &mut scratch.acc);
+    out.clear();
+    out.extend(nodes.iter().zip(scratch.acc.iter()).map(|(node, a)| {
+        let (rotation, translation, scale) = driven_fields(node, a, mode);
+        TransformNode {
+            name: None,
+            parent: None,
+            translation,
+            rotation,
+            scale,
+            scale_orientation: node.scale_orientation,
+            center: node.center,
+        }
+        .local_matrix()
+    }));
 }
 
 /// Parents-first order of a Transform forest, or the index of a transform whose parent
@@ -169,13 +211,22 @@ pub fn topological_order(nodes: &[TransformNode]) -> Result<Vec<usize>, (usize, 
 
 /// World matrices from local matrices, given a parents-first order.
 pub fn world_matrices(nodes: &[TransformNode], locals: &[Mat4], order: &[usize]) -> Vec<Mat4> {
-    let mut world = vec![Mat4::IDENTITY; nodes.len()];
+    let mut world = Vec::new();
+    world_matrices_into(nodes, locals, order, &mut world);
+    world
+}
+
+/// [`world_matrices`] into `world` (resized to `nodes.len()`).
+pub fn world_matrices_into(nodes: &[TransformNode], locals: &[Mat4], order: &[usize], world: &mut Vec<Mat4>) {
+    world.clear();
+    world.resize(nodes.len(), Mat4::IDENTITY);
     for &t in order {
         let local = locals.get(t).copied().unwrap_or(Mat4::IDENTITY);
         let parent = nodes.get(t).and_then(|n| n.parent).and_then(|p| world.get(p).copied());
-        world[t] = parent.map_or(local, |p| p * local);
+        if let Some(w) = world.get_mut(t) {
+            *w = parent.map_or(local, |p| p * local);
+        }
     }
-    world
 }
 
 #[cfg(test)]
