@@ -17,7 +17,7 @@
 
 use crate::fap::{FapSequence, NUM_FAPS};
 
-use super::state::{FapState, Origin};
+use super::state::{FapState, Origin, StreamMemory};
 use super::AnimateError;
 
 /// Largest number of output samples one [`Timeline::sample_times`] call may produce.
@@ -66,6 +66,18 @@ impl Timeline {
         hold: Hold,
         complete: impl Fn(&mut FapState),
     ) -> Result<Timeline, AnimateError> {
+        Timeline::with_memory(sequence, hold, StreamMemory::default(), complete)
+    }
+
+    /// Build with an explicit hold rule and high-level memory (the stream's viseme /
+    /// expression definitions and `init_face` base face, see [`StreamMemory`]), which the
+    /// frames update in order.
+    pub fn with_memory(
+        sequence: &FapSequence,
+        hold: Hold,
+        mut memory: StreamMemory,
+        complete: impl Fn(&mut FapState),
+    ) -> Result<Timeline, AnimateError> {
         let rate = sequence.frame_rate;
         if !(rate.is_finite() && rate > 0.0) {
             return Err(AnimateError::BadSequence {
@@ -82,7 +94,7 @@ impl Timeline {
                     t = prev + 1.0 / rate;
                 }
             }
-            let mut s = FapState::from(frame);
+            let mut s = memory.state(frame);
             let prev = keys.last().filter(|_| hold == Hold::Previous);
             if let Some(p) = prev {
                 for n in 3..=NUM_FAPS as u8 {

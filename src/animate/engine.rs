@@ -22,7 +22,7 @@ use super::deform::{self, CompiledMesh};
 use super::fit::{self, Fit};
 use super::highlevel::HighLevelMix;
 use super::normals::NormalCache;
-use super::state::{FapState, Origin};
+use super::state::{FapState, Origin, StreamMemory};
 use super::transform::{self, DrivenField};
 use super::{AnimateError, FitScope, LrCopy, Options};
 
@@ -40,6 +40,14 @@ impl Source {
             Source::LowLevel(f) => s.value(f),
             Source::Viseme(v) => s.visemes.get(v).copied().unwrap_or(0.0),
             Source::Expression(e) => s.expressions.get(e).copied().unwrap_or(0.0),
+        }
+    }
+
+    /// Amplitude in the `init_face` base face (expressions only).
+    fn base_value(self, s: &FapState) -> f64 {
+        match self {
+            Source::Expression(e) => s.base_expressions.get(e).copied().unwrap_or(0.0),
+            _ => 0.0,
         }
     }
 
@@ -120,6 +128,7 @@ struct Scratch {
     xf: transform::TransformScratch,
     locals: Vec<Mat4>,
     world: Vec<Mat4>,
+    memory: StreamMemory,
     pose: Pose,
 }
 
@@ -293,9 +302,21 @@ impl Engine {
             xf: transform::TransformScratch::default(),
             locals: Vec::new(),
             world: Vec::new(),
+            memory: StreamMemory::new(options.high_level, options.init_face),
             pose,
         };
         Ok(Engine { rig: Arc::new(rig), scratch })
+    }
+
+    /// Start a new stream: forget the viseme / expression definitions and the base face
+    /// that [`Engine::pose`] accumulated.
+    pub fn reset_stream(&mut self) {
+        self.scratch.memory.reset();
+    }
+
+    /// The high-level memory of the stream [`Engine::pose`] is playing.
+    pub fn stream_memory(&self) -> &StreamMemory {
+        &self.scratch.memory
     }
 
     /// The options the engine was prepared with.
@@ -323,9 +344,11 @@ impl Engine {
         };
     }
 
-    /// Pose one decoded frame: completion ([`Engine::complete`]) then [`Engine::update`].
+    /// Pose the next decoded frame of a stream: its state with the stream's high-level
+    /// definitions and base face ([`StreamMemory`], kept by the engine across calls), then
+    /// completion ([`Engine::complete`]), then [`Engine::update`].
     pub fn pose(&mut self, frame: &FapFrame) -> Pose {
-        let mut s = FapState::from(frame);
+        let mut s = self.scratch.memory.state(frame);
         self.complete(&mut s);
         self.update(&s).clone()
     }
@@ -355,10 +378,21 @@ impl Engine {
         }
         for d in &rig.meshes {
             let f = d.source.value(state);
-            if f == 0.0 || d.mesh.is_empty() {
+            let base = d.source.base_value(state);
+            if (f == 0.0 && base == 0.0) || d.mesh.is_empty() {
                 continue;
             }
             let Some(g) = sc.geoms.get_mut(d.mesh.geometry) else { continue };
+            if base != 0.0 {
+                // The init_face base face: under everything, never yielding.
+                let seg = d.mesh.segment(base);
+                let (index, cum, slope) = d.mesh.interval(seg.interval);
+                let rows = index.iter().zip(cum.iter().zip(slope.iter()));
+                accumulate(&mut g.slots, &mut g.moved, rows, seg.offset, stamp, Accumulate::Plain);
+                if f == 0.0 {
+                    continue;
+                }
+            }
             let seg = d.mesh.segment(f);
             let (index, cum, slope) = d.mesh.interval(seg.interval);
             let rows = index.iter().zip(cum.iter().zip(slope.iter()));
@@ -495,7 +529,8 @@ impl Engine {
 
     /// A [`Timeline`] of `sequence` completed by this engine's FIT / left-right rules.
     pub fn timeline(&self, sequence: &FapSequence) -> Result<Timeline, AnimateError> {
-        Timeline::new(sequence, |s| self.complete(s))
+        let memory = StreamMemory::new(self.rig.options.high_level, self.rig.options.init_face);
+        Timeline::with_memory(sequence, super::clock::Hold::Previous, memory, |s| self.complete(s))
     }
 
     /// Poses of `sequence` at `fps` output frames per second, interpolated between decoded
@@ -528,6 +563,10 @@ fn drives_into(rig: &Rig, state: &FapState, drives: &mut Vec<DrivenField>) {
     let priority = rig.options.high_level == HighLevelMix::LowLevelPriority;
     let replace = rig.options.transform_mode == transform::TransformMode::Replace;
     for d in &rig.transforms {
+        let base = d.source.base_value(state);
+        if base != 0.0 {
+            drives.push(DrivenField { transform: d.transform, def: d.def, amount: base * d.unit });
+        }
         let set = match d.source {
             Source::LowLevel(f) => state.get(f).is_some(),
             _ => d.source.value(state) != 0.0,
@@ -614,7 +653,7 @@ fn accumulate<'a>(
 /// [`Engine::deformed_avatar`] for one decoded frame, with completion (FIT, left/right copy).
 pub fn deform_avatar(avatar: &Avatar, frame: &FapFrame, options: Options) -> Result<Avatar, AnimateError> {
     let mut engine = Engine::with_options(avatar, options)?;
-    let mut state = FapState::from(frame);
+    let mut state = engine.scratch.memory.state(frame);
     engine.complete(&mut state);
     engine.deformed_avatar(avatar, &state)
 }

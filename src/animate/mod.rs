@@ -31,7 +31,7 @@ pub use deform::{OutOfRange, SignConvention};
 pub use engine::{deform_avatar, Engine};
 pub use fit::{Fit, FitError};
 pub use highlevel::HighLevelMix;
-pub use state::FapState;
+pub use state::{Definition, FapState, InitFace, StreamMemory};
 pub use transform::{ScaleReading, TransformMode};
 
 use crate::face::{Avatar, Pose};
@@ -82,6 +82,9 @@ pub struct Options {
     pub fit_scope: FitScope,
     /// Left/right copy fallback (bitstream.md §1.8).
     pub lr_copy: LrCopy,
+    /// What FAP 2's `init_face` flag does (vrml-face-nodes.md §1.9, open point 1.9).
+    #[serde(default)]
+    pub init_face: InitFace,
 }
 
 /// Why an avatar cannot be animated or a sequence played. Every variant names the table /

@@ -1,40 +1,99 @@
 //! Vertex normals of a deformed mesh, updated only around the vertices that moved.
 //!
 //! Normals are the area-weighted sums of the incident triangles' normals, as
-//! [`crate::face::vertex_normals`] computes them (same summation order; SIMD `Vec3A`
-//! arithmetic, so they agree to rounding), and an incremental update gives the same bits as
-//! a full recomputation. An update recomputes the normal of
-//! every triangle touching a dirty vertex, then the normal of every corner of those
-//! triangles (the one-ring), and nothing else. Smooth normals everywhere: the VRML
-//! creaseAngle is not applied (the renderer may split creases itself).
+//! [`crate::face::vertex_normals`] computes them (SIMD `Vec3A` arithmetic, so they agree to
+//! rounding). Smooth normals everywhere: the VRML creaseAngle is not applied here.
+//!
+//! Layout: the *region* ([`NormalCache::set_region`]) is the set of triangles with a corner
+//! that can move; the others never change, so their contribution to each vertex is summed
+//! once (`fixed`). A vertex normal is `fixed[v]` plus the region triangles around it in
+//! ascending triangle order, on every path, so incremental updates, region passes and a
+//! fresh cache give the same bits. An update either recomputes the region triangles around
+//! the dirty vertices and the normals of their corners (the one-ring), or, when most of the
+//! region moved, every region triangle (scattered to its corners) and region normal.
 
 use glam::Vec3A;
 
 /// Cached triangle and vertex normals of one geometry.
 #[derive(Clone, Debug)]
 pub struct NormalCache {
-    triangles: Vec<[u32; 3]>,
-    /// Vertex -> incident triangles (CSR), in triangle order, one entry per corner.
+    /// Region triangles (corner indices), ascending by triangle index.
+    tris: Vec<[u32; 3]>,
+    /// Face normal (unnormalised, twice the area) of each region triangle.
+    face: Vec<Vec3A>,
+    /// Vertex -> region triangles around it (CSR of indices into `tris`), ascending.
     offsets: Vec<u32>,
     incident: Vec<u32>,
-    face: Vec<Vec3A>,
+    /// Sum of the face normals of the triangles outside the region, per vertex.
+    fixed: Vec<Vec3A>,
+    /// Corners of the region triangles, ascending: the normals the region can change.
+    verts: Vec<u32>,
     normals: Vec<Vec3A>,
     tri_stamp: Vec<u32>,
     vert_stamp: Vec<u32>,
     stamp: u32,
-    /// Triangles with a corner that can move, ascending ([`NormalCache::set_region`]).
-    region_tris: Vec<u32>,
-    /// Corners of `region_tris`, ascending: the normals a moving region can change.
-    region_verts: Vec<u32>,
+    /// Every triangle of the mesh (kept to rebuild the region).
+    all: Vec<[u32; 3]>,
+    /// Positions the cache was built on, for [`NormalCache::set_region`].
+    neutral: Vec<Vec3A>,
 }
 
 impl NormalCache {
-    /// Build the cache on the neutral positions. Triangles must index `positions`
-    /// (the engine validates).
+    /// Build the cache on the neutral positions, every vertex movable. Triangles must index
+    /// `positions` (the engine validates; others are ignored).
     pub fn new(positions: &[Vec3A], triangles: &[[u32; 3]]) -> NormalCache {
         let n = positions.len();
+        let all: Vec<[u32; 3]> = triangles.iter().copied().filter(|t| t.iter().all(|&c| (c as usize) < n)).collect();
+        let mut cache = NormalCache {
+            tris: Vec::new(),
+            face: Vec::new(),
+            offsets: Vec::new(),
+            incident: Vec::new(),
+            fixed: Vec::new(),
+            verts: Vec::new(),
+            normals: vec![Vec3A::Z; n],
+            tri_stamp: Vec::new(),
+            vert_stamp: vec![0; n],
+            stamp: 0,
+            all,
+            neutral: positions.to_vec(),
+        };
+        cache.build(|_| true);
+        cache
+    }
+
+    /// Restrict the region to the triangles around `movable` (the vertices that can ever be
+    /// dirty). Normals are recomputed on the neutral positions.
+    pub fn set_region(&mut self, movable: &[u32]) {
+        let mut mark = vec![false; self.normals.len()];
+        for &v in movable {
+            if let Some(m) = mark.get_mut(v as usize) {
+                *m = true;
+            }
+        }
+        self.build(|t| t.iter().any(|&c| mark.get(c as usize).copied().unwrap_or(false)));
+    }
+
+    fn build(&mut self, in_region: impl Fn(&[u32; 3]) -> bool) {
+        let n = self.normals.len();
+        let p = &self.neutral;
+        self.fixed = vec![Vec3A::ZERO; n];
+        self.tris.clear();
+        for t in &self.all {
+            if in_region(t) {
+                self.tris.push(*t);
+            } else {
+                let f = face_normal(p, t);
+                for &c in t {
+                    if let Some(x) = self.fixed.get_mut(c as usize) {
+                        *x += f;
+                    }
+                }
+            }
+        }
+        self.face = self.tris.iter().map(|t| face_normal(p, t)).collect();
         let mut count = vec![0u32; n + 1];
-        for t in triangles {
+        for t in &self.tris {
             for &c in t {
                 if let Some(x) = count.get_mut(c as usize + 1) {
                     *x += 1;
@@ -44,64 +103,24 @@ impl NormalCache {
         for i in 0..n {
             count[i + 1] += count[i];
         }
-        let offsets = count.clone();
-        let mut fill = count;
-        let mut incident = vec![0u32; offsets.get(n).copied().unwrap_or(0) as usize];
-        for (ti, t) in triangles.iter().enumerate() {
+        let mut fill = count.clone();
+        self.incident = vec![0; count[n] as usize];
+        for (ti, t) in self.tris.iter().enumerate() {
             for &c in t {
                 if let Some(slot) = fill.get_mut(c as usize) {
-                    if let Some(e) = incident.get_mut(*slot as usize) {
+                    if let Some(e) = self.incident.get_mut(*slot as usize) {
                         *e = ti as u32;
                     }
                     *slot += 1;
                 }
             }
         }
-        let face = triangles.iter().map(|t| face_normal(positions, t)).collect();
-        let mut cache = NormalCache {
-            triangles: triangles.to_vec(),
-            offsets,
-            incident,
-            face,
-            normals: vec![Vec3A::Z; n],
-            tri_stamp: vec![0; triangles.len()],
-            vert_stamp: vec![0; n],
-            stamp: 0,
-            region_tris: (0..triangles.len() as u32).collect(),
-            region_verts: (0..n as u32).collect(),
-        };
+        self.offsets = count;
+        self.verts = (0..n as u32).filter(|&v| self.offsets[v as usize + 1] > self.offsets[v as usize]).collect();
+        self.tri_stamp = vec![0; self.tris.len()];
         for v in 0..n {
-            cache.normals[v] = cache.vertex_normal(v);
+            self.normals[v] = self.vertex_normal(v);
         }
-        cache
-    }
-
-    /// Restrict the region pass to the triangles around `movable` (the vertices that can
-    /// ever be dirty; by default every vertex can). Indices past the mesh are ignored.
-    pub fn set_region(&mut self, movable: &[u32]) {
-        self.next_stamp();
-        let stamp = self.stamp;
-        let mut tris = Vec::new();
-        for &v in movable {
-            let (Some(&a), Some(&b)) = (self.offsets.get(v as usize), self.offsets.get(v as usize + 1)) else {
-                continue;
-            };
-            for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
-                if let Some(s) = self.tri_stamp.get_mut(t as usize) {
-                    if *s != stamp {
-                        *s = stamp;
-                        tris.push(t);
-                    }
-                }
-            }
-        }
-        tris.sort_unstable();
-        let mut verts: Vec<u32> =
-            tris.iter().filter_map(|&t| self.triangles.get(t as usize)).flat_map(|t| t.iter().copied()).collect();
-        verts.sort_unstable();
-        verts.dedup();
-        self.region_tris = tris;
-        self.region_verts = verts;
     }
 
     /// Current unit normals.
@@ -111,12 +130,13 @@ impl NormalCache {
 
     #[inline]
     fn vertex_normal(&self, v: usize) -> Vec3A {
-        let (Some(&a), Some(&b)) = (self.offsets.get(v), self.offsets.get(v + 1)) else { return Vec3A::Z };
-        let mut acc = Vec3A::ZERO;
-        for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
-            acc += self.face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
+        let mut acc = self.fixed.get(v).copied().unwrap_or(Vec3A::ZERO);
+        if let (Some(&a), Some(&b)) = (self.offsets.get(v), self.offsets.get(v + 1)) {
+            for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
+                acc += self.face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
+            }
         }
-        acc.try_normalize().unwrap_or(Vec3A::Z)
+        unit(acc)
     }
 
     fn next_stamp(&mut self) {
@@ -129,28 +149,15 @@ impl NormalCache {
     }
 
     /// Update after the vertices in `dirty` moved to `positions`; pushes every vertex whose
-    /// normal was recomputed onto `changed`. Dirty vertices must lie in the region
-    /// ([`NormalCache::set_region`]).
+    /// normal was recomputed onto `changed`. Dirty vertices outside the region
+    /// ([`NormalCache::set_region`]) do not change any normal.
     pub fn update(&mut self, positions: &[Vec3A], dirty: &[u32], changed: &mut Vec<u32>) {
         if dirty.is_empty() {
             return;
         }
-        // Most of the region moved: one pass over the region's triangles and corners is
-        // cheaper than the stamped one-ring walk, and gives the same values (every normal is
-        // the sum of its incident face normals in triangle order either way).
-        if dirty.len().saturating_mul(REGION_PASS_DENOMINATOR) > self.region_verts.len() {
-            for &t in &self.region_tris {
-                if let (Some(f), Some(tri)) = (self.face.get_mut(t as usize), self.triangles.get(t as usize)) {
-                    *f = face_normal(positions, tri);
-                }
-            }
-            for &v in &self.region_verts {
-                let n = self.vertex_normal(v as usize);
-                if let Some(o) = self.normals.get_mut(v as usize) {
-                    *o = n;
-                }
-            }
-            changed.extend_from_slice(&self.region_verts);
+        if dirty.len().saturating_mul(REGION_PASS_DENOMINATOR) > self.verts.len() {
+            self.region_pass(positions);
+            changed.extend_from_slice(&self.verts);
             return;
         }
         self.next_stamp();
@@ -162,7 +169,7 @@ impl NormalCache {
             for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
                 let t = t as usize;
                 let (Some(ts), Some(tri), Some(f)) =
-                    (self.tri_stamp.get_mut(t), self.triangles.get(t), self.face.get_mut(t))
+                    (self.tri_stamp.get_mut(t), self.tris.get(t), self.face.get_mut(t))
                 else {
                     continue;
                 };
@@ -189,10 +196,40 @@ impl NormalCache {
             }
         }
     }
+
+    /// Every region triangle, scattered in ascending order onto `fixed`, then normalised:
+    /// the same sums in the same order as [`NormalCache::vertex_normal`].
+    fn region_pass(&mut self, positions: &[Vec3A]) {
+        let acc = &mut self.normals;
+        for &v in &self.verts {
+            if let (Some(a), Some(&f)) = (acc.get_mut(v as usize), self.fixed.get(v as usize)) {
+                *a = f;
+            }
+        }
+        for (f, t) in self.face.iter_mut().zip(self.tris.iter()) {
+            let n = face_normal(positions, t);
+            *f = n;
+            for &c in t {
+                if let Some(a) = acc.get_mut(c as usize) {
+                    *a += n;
+                }
+            }
+        }
+        for &v in &self.verts {
+            if let Some(a) = acc.get_mut(v as usize) {
+                *a = unit(*a);
+            }
+        }
+    }
 }
 
-/// A dirty set larger than 1 / this of the region's vertices takes the region pass.
+/// A region larger than this many times the dirty set takes the one-ring walk.
 const REGION_PASS_DENOMINATOR: usize = 3;
+
+#[inline]
+fn unit(v: Vec3A) -> Vec3A {
+    v.try_normalize().unwrap_or(Vec3A::Z)
+}
 
 #[inline]
 fn face_normal(p: &[Vec3A], t: &[u32; 3]) -> Vec3A {
@@ -256,5 +293,36 @@ mod tests {
         cache.update(&a(&p), &all, &mut changed);
         assert_eq!(changed.len(), p.len());
         assert_eq!(cache.normals(), NormalCache::new(&a(&p), &t).normals());
+    }
+
+    #[test]
+    fn region_paths_agree_bit_for_bit() {
+        let (mut p, t) = grid(9);
+        let a = |p: &[Vec3]| p.iter().map(|&v| Vec3A::from(v)).collect::<Vec<_>>();
+        let movable: Vec<u32> = vec![10, 11, 12, 19, 20, 21, 40];
+        let mut cache = NormalCache::new(&a(&p), &t);
+        cache.set_region(&movable);
+        let fresh_like = |p: &[Vec3]| {
+            let mut c = NormalCache::new(&a(p), &t);
+            c.set_region(&movable);
+            c
+        };
+        for step in 0..4 {
+            // One vertex (one-ring walk), then all movable ones (region pass).
+            let moved: Vec<u32> = if step % 2 == 0 { vec![movable[step]] } else { movable.clone() };
+            for &m in &moved {
+                p[m as usize] += Vec3::new(0.05, 0.1 * step as f32, -0.2);
+            }
+            let mut changed = Vec::new();
+            cache.update(&a(&p), &moved, &mut changed);
+            // A cache built on these positions with the same region: same bits. (Its fixed
+            // part comes from the neutral positions here since outside triangles never move.)
+            let mut rebuilt = fresh_like(&p);
+            rebuilt.set_region(&movable);
+            assert_eq!(cache.normals(), rebuilt.normals(), "step {step}");
+            for (x, y) in cache.normals().iter().zip(vertex_normals(&p, &t)) {
+                assert!((Vec3::from(*x) - y).abs().max_element() < 1e-5, "step {step}");
+            }
+        }
     }
 }

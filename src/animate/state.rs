@@ -5,10 +5,10 @@
 //! FAPs 1 and 2 become amplitudes per viseme / per expression ([`super::highlevel`]), which
 //! interpolate and blend linearly like any other FAP.
 
-use crate::fap::tables::{NUM_EXPRESSIONS, NUM_VISEMES};
+use crate::fap::tables::{self, NUM_EXPRESSIONS, NUM_VISEMES};
 use crate::fap::{FapFrame, NUM_FAPS};
 
-use super::highlevel;
+use super::highlevel::{self, HighLevelMix, MAX_AMPLITUDE};
 
 /// Where a FAP value comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -22,6 +22,9 @@ pub enum Origin {
     Fit,
     /// Copied from its left/right twin (visage `interpolateLR`).
     LrCopy,
+    /// Expanded from a viseme / expression the stream defined ([`StreamMemory`]) or from
+    /// the base face set by `init_face`.
+    HighLevel,
 }
 
 impl Origin {
@@ -44,6 +47,10 @@ pub struct FapState {
     /// Amplitude 0..=63 of each expression (index = expression number, §1.9):
     /// expression_intensity1 / 2 on select1 / 2.
     pub expressions: [f64; NUM_EXPRESSIONS],
+    /// Amplitude of each expression in the base face set by `init_face` ([`InitFace`]):
+    /// applied under everything else, never yielding to low-level FAPs.
+    #[serde(default)]
+    pub base_expressions: [f64; NUM_EXPRESSIONS],
     /// FAP 1 was sent.
     pub viseme_sent: bool,
     /// FAP 2 was sent.
@@ -59,6 +66,7 @@ impl Default for FapState {
             origin: vec![Origin::Unset; NUM_FAPS],
             visemes: [0.0; NUM_VISEMES],
             expressions: [0.0; NUM_EXPRESSIONS],
+            base_expressions: [0.0; NUM_EXPRESSIONS],
             viseme_sent: false,
             expression_sent: false,
             interpolate_groups: 0,
@@ -154,10 +162,190 @@ impl FapState {
         for (o, (x, y)) in out.expressions.iter_mut().zip(a.expressions.iter().zip(b.expressions.iter())) {
             *o = (1.0 - w) * x + w * y;
         }
+        for (o, (x, y)) in out.base_expressions.iter_mut().zip(a.base_expressions.iter().zip(b.base_expressions.iter()))
+        {
+            *o = (1.0 - w) * x + w * y;
+        }
         out.viseme_sent = a.viseme_sent || b.viseme_sent;
         out.expression_sent = a.expression_sent || b.expression_sent;
         out.interpolate_groups = if w < 0.5 { a.interpolate_groups } else { b.interpolate_groups };
         out
+    }
+}
+
+/// What the `init_face` flag of FAP 2 does. The sources only say "the neutral face may be
+/// (re)initialised from this frame" (vrml-face-nodes.md §1.9, *uncertain*; open point 1.9 of
+/// §8.2: "implementer decides"). ISO/IEC 14496-2's wording, as far as secondary sources
+/// quote it ("the neutral face may be modified ... before FAPs 3-68 are applied"), points
+/// to the expression of the frame modifying the neutral face.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum InitFace {
+    /// The expression of an `init_face` frame (both selects with their intensities, as
+    /// FAP 2 gives them) becomes the *base face*: from that frame on it is applied under
+    /// every frame's FAPs, adding to them (it never yields to low-level FAPs, since it
+    /// stands for the neutral face they are applied to), until the next `init_face` frame
+    /// replaces it; an `init_face` frame with zero intensities restores the neutral face.
+    /// The frame's own FAP 2 is not applied a second time. Default.
+    #[default]
+    Base,
+    /// Ignore the flag: FAP 2 acts as in any other frame.
+    Ignore,
+}
+
+/// FAP groups whose FAPs a `viseme_def` frame records ("the low-level mouth FAPs",
+/// vrml-face-nodes.md §1.8): 2 (jaw, chin, inner lips, lip corners), 6 (tongue) and 8
+/// (outer lips).
+pub const VISEME_DEF_GROUPS: [u8; 3] = [2, 6, 8];
+
+/// A viseme or expression the stream defined: the low-level FAPs of the defining frame.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Definition {
+    /// (FAP number, value in FAPU) of every FAP sent in the defining frame (mouth FAPs
+    /// only for a viseme).
+    pub faps: Vec<(u8, f64)>,
+}
+
+/// High-level FAP state carried across the frames of a stream: visemes and expressions the
+/// stream defined (`viseme_def`, `expression_def`) and the base face (`init_face`).
+///
+/// * A frame with FAP 1 and `viseme_def` set records its sent mouth FAPs
+///   ([`VISEME_DEF_GROUPS`]) as viseme `viseme_select1`; a frame with FAP 2 and
+///   `expression_def` records all its sent low-level FAPs as expression
+///   `expression_select1`. The defining frame shows its low-level FAPs as sent; its FAP 1
+///   (or 2) only names the slot and is not applied on top. A later definition of the same
+///   slot replaces the earlier one.
+/// * A later frame selecting a defined viseme / expression with amplitude a (0..=63, see
+///   [`highlevel`]) gets a / 63 times the recorded FAP values, in place of the avatar's
+///   FaceDefTables for that viseme / expression (the stream's definition wins). They
+///   combine with the frame's low-level FAPs like any FAP 1 / 2 ([`HighLevelMix`]): a FAP
+///   sent in the frame keeps its own value under `LowLevelPriority`, the values add under
+///   `Add`. Expanded values have [`Origin::HighLevel`].
+/// * `init_face`: see [`InitFace`].
+///
+/// Selects outside 1..=14 (visemes) / 1..=6 (expressions) define nothing (0 is the neutral
+/// face).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StreamMemory {
+    mix: HighLevelMix,
+    init_face: InitFace,
+    visemes: Vec<Option<Definition>>,
+    expressions: Vec<Option<Definition>>,
+    base_expressions: [f64; NUM_EXPRESSIONS],
+    base_faps: Vec<f64>,
+}
+
+impl Default for StreamMemory {
+    fn default() -> Self {
+        StreamMemory::new(HighLevelMix::default(), InitFace::default())
+    }
+}
+
+impl StreamMemory {
+    /// Empty memory (no definitions, neutral base face).
+    pub fn new(mix: HighLevelMix, init_face: InitFace) -> StreamMemory {
+        StreamMemory {
+            mix,
+            init_face,
+            visemes: vec![None; NUM_VISEMES],
+            expressions: vec![None; NUM_EXPRESSIONS],
+            base_expressions: [0.0; NUM_EXPRESSIONS],
+            base_faps: vec![0.0; NUM_FAPS],
+        }
+    }
+
+    /// Forget every definition and the base face (a new stream).
+    pub fn reset(&mut self) {
+        *self = StreamMemory::new(self.mix, self.init_face);
+    }
+
+    /// The stream's definition of viseme `v`, if any.
+    pub fn viseme(&self, v: usize) -> Option<&Definition> {
+        self.visemes.get(v).and_then(Option::as_ref)
+    }
+
+    /// The stream's definition of expression `e`, if any.
+    pub fn expression(&self, e: usize) -> Option<&Definition> {
+        self.expressions.get(e).and_then(Option::as_ref)
+    }
+
+    /// The state of the next frame of the stream, updating the memory (type doc).
+    pub fn state(&mut self, frame: &FapFrame) -> FapState {
+        let mut s = FapState::from(frame);
+        let sent = |n: u8| frame.get(n).map(|v| (n, f64::from(v)));
+        if frame.mask[0] && frame.viseme.def {
+            let faps = VISEME_DEF_GROUPS.iter().flat_map(|&g| tables::group_faps(g)).filter_map(sent).collect();
+            if let Some(slot) =
+                self.visemes.get_mut(usize::from(frame.viseme.select1)).filter(|_| frame.viseme.select1 > 0)
+            {
+                *slot = Some(Definition { faps });
+            }
+            s.visemes = [0.0; NUM_VISEMES];
+        }
+        if frame.mask[1] && frame.expression.def {
+            let faps = (3..=NUM_FAPS as u8).filter_map(sent).collect();
+            let e = usize::from(frame.expression.select1);
+            if let Some(slot) = self.expressions.get_mut(e).filter(|_| e > 0) {
+                *slot = Some(Definition { faps });
+            }
+            s.expressions = [0.0; NUM_EXPRESSIONS];
+        }
+        let mut from_visemes = [0.0; NUM_FAPS];
+        expand(&self.visemes, &mut s.visemes, &mut from_visemes);
+        let mut from_expressions = [0.0; NUM_FAPS];
+        expand(&self.expressions, &mut s.expressions, &mut from_expressions);
+        if self.init_face == InitFace::Base && frame.mask[1] && frame.expression.init_face {
+            self.base_expressions = s.expressions;
+            self.base_faps.copy_from_slice(&from_expressions);
+            s.expressions = [0.0; NUM_EXPRESSIONS];
+            from_expressions = [0.0; NUM_FAPS];
+        }
+        for (i, (a, b)) in from_visemes.iter().zip(from_expressions.iter()).enumerate() {
+            let add = a + b;
+            if add == 0.0 || (self.mix == HighLevelMix::LowLevelPriority && s.origin[i] == Origin::Sent) {
+                continue;
+            }
+            s.add_high_level(i, add);
+        }
+        for (i, &b) in self.base_faps.iter().enumerate() {
+            if b != 0.0 {
+                s.add_high_level(i, b);
+            }
+        }
+        s.base_expressions = self.base_expressions;
+        s
+    }
+}
+
+/// Add a / 63 times each defined slot's FAP values to `out` and clear the slot's amplitude
+/// (its tables are replaced by the definition).
+fn expand(defs: &[Option<Definition>], amplitudes: &mut [f64], out: &mut [f64; NUM_FAPS]) {
+    for (d, a) in defs.iter().zip(amplitudes.iter_mut()) {
+        let Some(d) = d else { continue };
+        if *a != 0.0 {
+            let w = *a / MAX_AMPLITUDE;
+            for &(n, v) in &d.faps {
+                if let Some(o) = usize::from(n).checked_sub(1).and_then(|i| out.get_mut(i)) {
+                    *o += w * v;
+                }
+            }
+        }
+        *a = 0.0;
+    }
+}
+
+impl FapState {
+    /// Add `v` to the value at index `i` (FAP i + 1); an unset FAP becomes `v` with
+    /// [`Origin::HighLevel`].
+    fn add_high_level(&mut self, i: usize, v: f64) {
+        if !(2..NUM_FAPS).contains(&i) || !v.is_finite() {
+            return;
+        }
+        if self.origin[i].is_set() {
+            self.values[i] += v;
+        } else {
+            self.values[i] = v;
+            self.origin[i] = Origin::HighLevel;
+        }
     }
 }
 
