@@ -21,7 +21,7 @@ use super::clock::{Interpolation, Timeline};
 use super::deform::{self, CompiledMesh};
 use super::fit::{self, Fit};
 use super::highlevel::HighLevelMix;
-use super::normals::NormalCache;
+use super::normals::{CreaseScratch, CreaseTable, NormalCache};
 use super::state::{FapState, Origin, StreamMemory};
 use super::transform::{self, DrivenField};
 use super::{AnimateError, FitScope, LrCopy, Options};
@@ -87,6 +87,9 @@ struct Rig {
     neutral: Vec<Vec<Vec3A>>,
     deformable: Vec<bool>,
     authored: Vec<Option<Vec<Vec3A>>>,
+    /// Triangles and creaseAngle of each geometry (for [`Engine::corner_normals`]).
+    triangles: Vec<Vec<[u32; 3]>>,
+    crease_angles: Vec<f32>,
     instances: Vec<(usize, Option<usize>)>,
     nodes: Vec<crate::face::TransformNode>,
     order: Vec<usize>,
@@ -129,6 +132,9 @@ struct Scratch {
     locals: Vec<Mat4>,
     world: Vec<Mat4>,
     memory: StreamMemory,
+    /// Crease tables per geometry, built on the first [`Engine::corner_normals`] call.
+    crease: Vec<Option<CreaseTable>>,
+    crease_scratch: CreaseScratch,
     pose: Pose,
 }
 
@@ -248,32 +254,32 @@ impl Engine {
                     .map(|n| n.iter().map(|&v| Vec3A::from(v)).collect())
             })
             .collect();
-        let mut geoms = avatar
-            .geometries
-            .iter()
-            .zip(neutral.iter())
-            .map(|(g, pos)| GeomState {
-                pos: pos.clone(),
-                slots: vec![Slot::default(); g.positions.len()],
-                moved: Vec::new(),
-                prev_moved: Vec::new(),
-                dirty: Vec::new(),
-                changed: Vec::new(),
-                normals: NormalCache::new(pos, &g.triangles),
-            })
-            .collect::<Vec<_>>();
         // The vertices each geometry's tables can move: the normal cache's region.
-        let mut movable: Vec<Vec<u32>> = vec![Vec::new(); geoms.len()];
+        let mut movable: Vec<Vec<u32>> = vec![Vec::new(); avatar.geometries.len()];
         for d in &meshes {
             if let Some(m) = movable.get_mut(d.mesh.geometry) {
                 m.extend_from_slice(&d.mesh.coord_index);
             }
         }
-        for (g, m) in geoms.iter_mut().zip(movable.iter_mut()) {
-            m.sort_unstable();
-            m.dedup();
-            g.normals.set_region(m);
-        }
+        let geoms = avatar
+            .geometries
+            .iter()
+            .zip(neutral.iter())
+            .zip(movable.iter_mut())
+            .map(|((g, pos), m)| {
+                m.sort_unstable();
+                m.dedup();
+                GeomState {
+                    pos: pos.clone(),
+                    slots: vec![Slot::default(); g.positions.len()],
+                    moved: Vec::new(),
+                    prev_moved: Vec::new(),
+                    dirty: Vec::new(),
+                    changed: Vec::new(),
+                    normals: NormalCache::with_region(pos, &g.triangles, m),
+                }
+            })
+            .collect::<Vec<_>>();
         let pose = Pose {
             meshes: instances
                 .iter()
@@ -290,6 +296,8 @@ impl Engine {
             neutral,
             deformable,
             authored,
+            triangles: avatar.geometries.iter().map(|g| g.triangles.clone()).collect(),
+            crease_angles: avatar.geometries.iter().map(|g| g.crease_angle).collect(),
             instances,
             nodes: avatar.transforms.clone(),
             order,
@@ -303,6 +311,8 @@ impl Engine {
             locals: Vec::new(),
             world: Vec::new(),
             memory: StreamMemory::new(options.high_level, options.init_face),
+            crease: vec![None; avatar.geometries.len()],
+            crease_scratch: CreaseScratch::default(),
             pose,
         };
         Ok(Engine { rig: Arc::new(rig), scratch })
@@ -491,6 +501,40 @@ impl Engine {
             }
         }
         &sc.pose
+    }
+
+    /// World-space normals of every triangle corner of mesh instance `instance` in the
+    /// current pose (the last [`Engine::update`] / [`Engine::pose`]), with the geometry's
+    /// VRML `creaseAngle` applied ([`CreaseTable`]): `out[t][k]` is the normal of corner `k`
+    /// of triangle `t`, parallel to the geometry's `triangles`. [`Pose`] normals are one per
+    /// vertex and therefore smooth everywhere; a renderer that honours creases reads these
+    /// instead. Authored normals (geometries no table deforms) are used as given, per
+    /// vertex, as VRML97 ignores creaseAngle when normals are supplied. The first call per
+    /// geometry classifies its corners (O(corners x valence)); later calls cost one pass
+    /// over the triangles and corners.
+    pub fn corner_normals(&mut self, instance: usize, out: &mut Vec<[Vec3; 3]>) -> Result<(), AnimateError> {
+        let rig = &*self.rig;
+        let sc = &mut self.scratch;
+        let Some(&(gi, _)) = rig.instances.get(instance) else {
+            return Err(AnimateError::Mismatch(format!("mesh instance #{instance} does not exist")));
+        };
+        let (Some(g), Some(tris), Some(slot)) = (sc.geoms.get(gi), rig.triangles.get(gi), sc.crease.get_mut(gi)) else {
+            return Err(AnimateError::Mismatch(format!("geometry #{gi} does not exist")));
+        };
+        let nm = match sc.worlds.get(instance).copied().flatten() {
+            Some((_, nm)) => nm,
+            None => NormalXf { mat: Mat3A::IDENTITY, renormalise: false },
+        };
+        if let Some(Some(authored)) = rig.authored.get(gi) {
+            out.clear();
+            out.extend(tris.iter().map(|t| t.map(|c| authored.get(c as usize).map_or(Vec3::Z, |&n| nm.apply(n)))));
+            return Ok(());
+        }
+        let neutral = rig.neutral.get(gi).map_or(&[][..], |n| &n[..]);
+        let angle = rig.crease_angles.get(gi).copied().unwrap_or(0.0);
+        let table = slot.get_or_insert_with(|| CreaseTable::new(neutral, tris, angle));
+        table.corner_normals(&g.pos, tris, &mut sc.crease_scratch, |n| nm.apply(n), out);
+        Ok(())
     }
 
     /// The avatar deformed by `state` (posed as given, no completion): each geometry's points

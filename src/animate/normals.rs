@@ -2,7 +2,8 @@
 //!
 //! Normals are the area-weighted sums of the incident triangles' normals, as
 //! [`crate::face::vertex_normals`] computes them (SIMD `Vec3A` arithmetic, so they agree to
-//! rounding). Smooth normals everywhere: the VRML creaseAngle is not applied here.
+//! rounding). Smooth normals per vertex, as [`crate::face::PosedMesh`] carries them; the VRML
+//! creaseAngle needs one normal per triangle corner, which [`CreaseTable`] computes.
 //!
 //! Layout: the *region* ([`NormalCache::set_region`]) is the set of triangles with a corner
 //! that can move; the others never change, so their contribution to each vertex is summed
@@ -42,6 +43,15 @@ impl NormalCache {
     /// Build the cache on the neutral positions, every vertex movable. Triangles must index
     /// `positions` (the engine validates; others are ignored).
     pub fn new(positions: &[Vec3A], triangles: &[[u32; 3]]) -> NormalCache {
+        NormalCache::build_new(positions, triangles, None)
+    }
+
+    /// [`NormalCache::new`] followed by [`NormalCache::set_region`], in one build.
+    pub fn with_region(positions: &[Vec3A], triangles: &[[u32; 3]], movable: &[u32]) -> NormalCache {
+        NormalCache::build_new(positions, triangles, Some(movable))
+    }
+
+    fn build_new(positions: &[Vec3A], triangles: &[[u32; 3]], movable: Option<&[u32]>) -> NormalCache {
         let n = positions.len();
         let all: Vec<[u32; 3]> = triangles.iter().copied().filter(|t| t.iter().all(|&c| (c as usize) < n)).collect();
         let mut cache = NormalCache {
@@ -58,7 +68,10 @@ impl NormalCache {
             all,
             neutral: positions.to_vec(),
         };
-        cache.build(|_| true);
+        match movable {
+            Some(m) => cache.set_region(m),
+            None => cache.build(|_| true),
+        }
         cache
     }
 
@@ -237,6 +250,148 @@ fn face_normal(p: &[Vec3A], t: &[u32; 3]) -> Vec3A {
         (Some(&a), Some(&b), Some(&c)) => (b - a).cross(c - a),
         _ => Vec3A::ZERO,
     }
+}
+
+/// Per-corner normals with the IndexedFaceSet `creaseAngle` applied (VRML97 §6.23: faces
+/// meeting at an angle below the crease angle are smooth-shaded across their edge, others
+/// show a crease; 0, the default, is faceted).
+///
+/// The normal of corner (t, k) at vertex v is the normalised area-weighted sum of the
+/// triangles around v whose face normal is within `creaseAngle` of t's (t itself always
+/// counts, so a crease angle of 0 gives t's face normal). **Choice:** which faces are
+/// smoothed together is decided once, on the neutral mesh, and kept while the face deforms,
+/// so the shading does not jump when a deformation carries two faces across the threshold
+/// (a browser recomputing from scratch each frame would reclassify); the sums use the
+/// current face normals. Corners with the same set of triangles share one *slot*: a vertex
+/// inside a smooth region has one slot, whose normal is the smooth vertex normal (to
+/// rounding) when every face around it is smoothed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CreaseTable {
+    /// Slot of each corner: `3 t + k`.
+    corner_slot: Vec<u32>,
+    /// Slot -> triangles (CSR), ascending.
+    offsets: Vec<u32>,
+    tris: Vec<u32>,
+}
+
+impl CreaseTable {
+    /// Classify the corners of `triangles` on the neutral `positions` with `crease_angle`
+    /// radians. Triangles must index `positions` (others get an empty slot).
+    pub fn new(positions: &[Vec3A], triangles: &[[u32; 3]], crease_angle: f32) -> CreaseTable {
+        let n = positions.len();
+        let face: Vec<Vec3A> = triangles.iter().map(|t| face_normal(positions, t)).collect();
+        let unit_face: Vec<Option<Vec3A>> = face.iter().map(|f| f.try_normalize()).collect();
+        let mut around: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (ti, t) in triangles.iter().enumerate() {
+            for &c in t {
+                if let Some(a) = around.get_mut(c as usize) {
+                    if a.last() != Some(&(ti as u32)) {
+                        a.push(ti as u32);
+                    }
+                }
+            }
+        }
+        let cos_limit = if crease_angle.is_finite() { crease_angle.max(0.0).cos() } else { -1.0 };
+        let smooth_everything = crease_angle >= std::f32::consts::PI;
+        let mut corner_slot = vec![0u32; triangles.len() * 3];
+        let mut offsets = vec![0u32];
+        let mut tris: Vec<u32> = Vec::new();
+        // Slots of the vertex being classified: (start, end) ranges into `tris`.
+        let mut slots_of_vertex: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut set = Vec::new();
+        for (ti, t) in triangles.iter().enumerate() {
+            for (k, &c) in t.iter().enumerate() {
+                let Some(ring) = around.get(c as usize) else { continue };
+                set.clear();
+                let own = unit_face.get(ti).copied().flatten();
+                for &o in ring {
+                    let smooth = smooth_everything
+                        || o as usize == ti
+                        || match (own, unit_face.get(o as usize).copied().flatten()) {
+                            (Some(a), Some(b)) => a.dot(b) > cos_limit,
+                            // A degenerate face has no direction: smooth it with everything.
+                            _ => true,
+                        };
+                    if smooth {
+                        set.push(o);
+                    }
+                }
+                let known = slots_of_vertex.get(c as usize).and_then(|slots| {
+                    slots.iter().copied().find(|&sl| {
+                        let (a, b) = (offsets[sl as usize] as usize, offsets[sl as usize + 1] as usize);
+                        tris.get(a..b) == Some(&set[..])
+                    })
+                });
+                let slot = match known {
+                    Some(sl) => sl,
+                    None => {
+                        let sl = (offsets.len() - 1) as u32;
+                        tris.extend_from_slice(&set);
+                        offsets.push(tris.len() as u32);
+                        if let Some(v) = slots_of_vertex.get_mut(c as usize) {
+                            v.push(sl);
+                        }
+                        sl
+                    }
+                };
+                corner_slot[ti * 3 + k] = slot;
+            }
+        }
+        CreaseTable { corner_slot, offsets, tris }
+    }
+
+    /// Number of distinct corner normals.
+    pub fn slot_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Slot of corner `k` of triangle `t`.
+    pub fn slot(&self, t: usize, k: usize) -> Option<usize> {
+        self.corner_slot.get(t * 3 + k).map(|&s| s as usize)
+    }
+
+    /// Unit normal of every slot given the current face normals (`face[t]`, unnormalised,
+    /// in triangle order), into `out`.
+    pub fn slot_normals(&self, face: &[Vec3A], out: &mut Vec<Vec3A>) {
+        out.clear();
+        out.extend(self.offsets.windows(2).map(|w| {
+            let mut acc = Vec3A::ZERO;
+            for &t in self.tris.get(w[0] as usize..w[1] as usize).unwrap_or(&[]) {
+                acc += face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
+            }
+            unit(acc)
+        }));
+    }
+
+    /// Per-corner unit normals of the mesh at `positions` (`3 t + k`), into `out`, through
+    /// `map` (e.g. to world space).
+    pub fn corner_normals(
+        &self,
+        positions: &[Vec3A],
+        triangles: &[[u32; 3]],
+        scratch: &mut CreaseScratch,
+        mut map: impl FnMut(Vec3A) -> glam::Vec3,
+        out: &mut Vec<[glam::Vec3; 3]>,
+    ) {
+        scratch.face.clear();
+        scratch.face.extend(triangles.iter().map(|t| face_normal(positions, t)));
+        self.slot_normals(&scratch.face, &mut scratch.slots);
+        scratch.mapped.clear();
+        scratch.mapped.extend(scratch.slots.iter().map(|&n| map(n)));
+        out.clear();
+        out.extend(self.corner_slot.chunks_exact(3).map(|c| {
+            let get = |s: u32| scratch.mapped.get(s as usize).copied().unwrap_or(glam::Vec3::Z);
+            [get(c[0]), get(c[1]), get(c[2])]
+        }));
+    }
+}
+
+/// Reusable buffers of [`CreaseTable::corner_normals`].
+#[derive(Clone, Debug, Default)]
+pub struct CreaseScratch {
+    face: Vec<Vec3A>,
+    slots: Vec<Vec3A>,
+    mapped: Vec<glam::Vec3>,
 }
 
 #[cfg(test)]
