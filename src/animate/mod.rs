@@ -5,12 +5,14 @@
 //!
 //! 1. [`FapState`]: the frame's FAP values as reals (so that the [`clock`] can interpolate
 //!    between decoded frames), visemes and expressions as per-viseme / per-expression
-//!    amplitudes ([`highlevel`]).
+//!    amplitudes ([`highlevel`]); [`StreamMemory`] carries `viseme_def` / `expression_def`
+//!    definitions and the `init_face` base face from frame to frame.
 //! 2. Completion of FAPs that were not sent: FIT ([`fit`]), else visage's left/right copy.
 //! 3. FaceDefMesh displacements in each mesh's local frame ([`deform`]), superposed.
 //! 4. FaceDefTransform updates of the Transform hierarchy ([`transform`]).
 //! 5. World-space vertices and normals per mesh instance ([`engine`], normals updated only
-//!    around the vertices that moved, [`normals`]).
+//!    around the vertices that moved, [`normals`]); per-corner normals with the
+//!    creaseAngle applied on request ([`Engine::corner_normals`]).
 //!
 //! Every choice the spec leaves open is an [`Options`] field with its default documented.
 
