@@ -201,8 +201,8 @@ impl NormalCache {
                 }
             }
         }
-        for i in start..changed.len() {
-            let v = changed[i] as usize;
+        for &v in changed.get(start..).unwrap_or(&[]) {
+            let v = v as usize;
             let n = self.vertex_normal(v);
             if let Some(o) = self.normals.get_mut(v) {
                 *o = n;
