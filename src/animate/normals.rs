@@ -1,36 +1,112 @@
 //! Vertex normals of a deformed mesh, updated only around the vertices that moved.
 //!
 //! Normals are the area-weighted sums of the incident triangles' normals, as
-//! [`crate::face::vertex_normals`] computes them (same summation order; SIMD `Vec3A`
-//! arithmetic, so they agree to rounding), and an incremental update gives the same bits as
-//! a full recomputation. An update recomputes the normal of
-//! every triangle touching a dirty vertex, then the normal of every corner of those
-//! triangles (the one-ring), and nothing else. Smooth normals everywhere: the VRML
-//! creaseAngle is not applied (the renderer may split creases itself).
+//! [`crate::face::vertex_normals`] computes them (SIMD `Vec3A` arithmetic, so they agree to
+//! rounding). Smooth normals per vertex, as [`crate::face::PosedMesh`] carries them; the VRML
+//! creaseAngle needs one normal per triangle corner, which [`CreaseTable`] computes.
+//!
+//! Layout: the *region* ([`NormalCache::set_region`]) is the set of triangles with a corner
+//! that can move; the others never change, so their contribution to each vertex is summed
+//! once (`fixed`). A vertex normal is `fixed[v]` plus the region triangles around it in
+//! ascending triangle order, on every path, so incremental updates, region passes and a
+//! fresh cache give the same bits. An update either recomputes the region triangles around
+//! the dirty vertices and the normals of their corners (the one-ring), or, when most of the
+//! region moved, every region triangle (scattered to its corners) and region normal.
 
 use glam::Vec3A;
 
 /// Cached triangle and vertex normals of one geometry.
 #[derive(Clone, Debug)]
 pub struct NormalCache {
-    triangles: Vec<[u32; 3]>,
-    /// Vertex -> incident triangles (CSR), in triangle order, one entry per corner.
+    /// Region triangles (corner indices), ascending by triangle index.
+    tris: Vec<[u32; 3]>,
+    /// Face normal (unnormalised, twice the area) of each region triangle.
+    face: Vec<Vec3A>,
+    /// Vertex -> region triangles around it (CSR of indices into `tris`), ascending.
     offsets: Vec<u32>,
     incident: Vec<u32>,
-    face: Vec<Vec3A>,
+    /// Sum of the face normals of the triangles outside the region, per vertex.
+    fixed: Vec<Vec3A>,
+    /// Corners of the region triangles, ascending: the normals the region can change.
+    verts: Vec<u32>,
     normals: Vec<Vec3A>,
     tri_stamp: Vec<u32>,
     vert_stamp: Vec<u32>,
     stamp: u32,
+    /// Every triangle of the mesh (kept to rebuild the region).
+    all: Vec<[u32; 3]>,
+    /// Positions the cache was built on, for [`NormalCache::set_region`].
+    neutral: Vec<Vec3A>,
 }
 
 impl NormalCache {
-    /// Build the cache on the neutral positions. Triangles must index `positions`
-    /// (the engine validates).
+    /// Build the cache on the neutral positions, every vertex movable. Triangles must index
+    /// `positions` (the engine validates; others are ignored).
     pub fn new(positions: &[Vec3A], triangles: &[[u32; 3]]) -> NormalCache {
+        NormalCache::build_new(positions, triangles, None)
+    }
+
+    /// [`NormalCache::new`] followed by [`NormalCache::set_region`], in one build.
+    pub fn with_region(positions: &[Vec3A], triangles: &[[u32; 3]], movable: &[u32]) -> NormalCache {
+        NormalCache::build_new(positions, triangles, Some(movable))
+    }
+
+    fn build_new(positions: &[Vec3A], triangles: &[[u32; 3]], movable: Option<&[u32]>) -> NormalCache {
         let n = positions.len();
+        let all: Vec<[u32; 3]> = triangles.iter().copied().filter(|t| t.iter().all(|&c| (c as usize) < n)).collect();
+        let mut cache = NormalCache {
+            tris: Vec::new(),
+            face: Vec::new(),
+            offsets: Vec::new(),
+            incident: Vec::new(),
+            fixed: Vec::new(),
+            verts: Vec::new(),
+            normals: vec![Vec3A::Z; n],
+            tri_stamp: Vec::new(),
+            vert_stamp: vec![0; n],
+            stamp: 0,
+            all,
+            neutral: positions.to_vec(),
+        };
+        match movable {
+            Some(m) => cache.set_region(m),
+            None => cache.build(|_| true),
+        }
+        cache
+    }
+
+    /// Restrict the region to the triangles around `movable` (the vertices that can ever be
+    /// dirty). Normals are recomputed on the neutral positions.
+    pub fn set_region(&mut self, movable: &[u32]) {
+        let mut mark = vec![false; self.normals.len()];
+        for &v in movable {
+            if let Some(m) = mark.get_mut(v as usize) {
+                *m = true;
+            }
+        }
+        self.build(|t| t.iter().any(|&c| mark.get(c as usize).copied().unwrap_or(false)));
+    }
+
+    fn build(&mut self, in_region: impl Fn(&[u32; 3]) -> bool) {
+        let n = self.normals.len();
+        let p = &self.neutral;
+        self.fixed = vec![Vec3A::ZERO; n];
+        self.tris.clear();
+        for t in &self.all {
+            if in_region(t) {
+                self.tris.push(*t);
+            } else {
+                let f = face_normal(p, t);
+                for &c in t {
+                    if let Some(x) = self.fixed.get_mut(c as usize) {
+                        *x += f;
+                    }
+                }
+            }
+        }
+        self.face = self.tris.iter().map(|t| face_normal(p, t)).collect();
         let mut count = vec![0u32; n + 1];
-        for t in triangles {
+        for t in &self.tris {
             for &c in t {
                 if let Some(x) = count.get_mut(c as usize + 1) {
                     *x += 1;
@@ -40,34 +116,24 @@ impl NormalCache {
         for i in 0..n {
             count[i + 1] += count[i];
         }
-        let offsets = count.clone();
-        let mut fill = count;
-        let mut incident = vec![0u32; offsets.get(n).copied().unwrap_or(0) as usize];
-        for (ti, t) in triangles.iter().enumerate() {
+        let mut fill = count.clone();
+        self.incident = vec![0; count[n] as usize];
+        for (ti, t) in self.tris.iter().enumerate() {
             for &c in t {
                 if let Some(slot) = fill.get_mut(c as usize) {
-                    if let Some(e) = incident.get_mut(*slot as usize) {
+                    if let Some(e) = self.incident.get_mut(*slot as usize) {
                         *e = ti as u32;
                     }
                     *slot += 1;
                 }
             }
         }
-        let face = triangles.iter().map(|t| face_normal(positions, t)).collect();
-        let mut cache = NormalCache {
-            triangles: triangles.to_vec(),
-            offsets,
-            incident,
-            face,
-            normals: vec![Vec3A::Z; n],
-            tri_stamp: vec![0; triangles.len()],
-            vert_stamp: vec![0; n],
-            stamp: 0,
-        };
+        self.offsets = count;
+        self.verts = (0..n as u32).filter(|&v| self.offsets[v as usize + 1] > self.offsets[v as usize]).collect();
+        self.tri_stamp = vec![0; self.tris.len()];
         for v in 0..n {
-            cache.normals[v] = cache.vertex_normal(v);
+            self.normals[v] = self.vertex_normal(v);
         }
-        cache
     }
 
     /// Current unit normals.
@@ -75,13 +141,15 @@ impl NormalCache {
         &self.normals
     }
 
+    #[inline]
     fn vertex_normal(&self, v: usize) -> Vec3A {
-        let (a, b) = (self.offsets[v] as usize, self.offsets[v + 1] as usize);
-        let mut acc = Vec3A::ZERO;
-        for &t in self.incident.get(a..b).unwrap_or(&[]) {
-            acc += self.face[t as usize];
+        let mut acc = self.fixed.get(v).copied().unwrap_or(Vec3A::ZERO);
+        if let (Some(&a), Some(&b)) = (self.offsets.get(v), self.offsets.get(v + 1)) {
+            for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
+                acc += self.face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
+            }
         }
-        acc.try_normalize().unwrap_or(Vec3A::Z)
+        unit(acc)
     }
 
     fn next_stamp(&mut self) {
@@ -94,30 +162,15 @@ impl NormalCache {
     }
 
     /// Update after the vertices in `dirty` moved to `positions`; pushes every vertex whose
-    /// normal was recomputed onto `changed`.
+    /// normal was recomputed onto `changed`. Dirty vertices outside the region
+    /// ([`NormalCache::set_region`]) do not change any normal.
     pub fn update(&mut self, positions: &[Vec3A], dirty: &[u32], changed: &mut Vec<u32>) {
         if dirty.is_empty() {
             return;
         }
-        // Most of the mesh moved: one linear pass over all triangles and vertices is cheaper
-        // than the stamped one-ring walk (and gives the same values).
-        if dirty.len().saturating_mul(FULL_PASS_DENOMINATOR) > self.normals.len() {
-            // Scatter in triangle order: the same sums, in the same order, as the CSR walk.
-            let acc = &mut self.normals;
-            acc.fill(Vec3A::ZERO);
-            for (f, t) in self.face.iter_mut().zip(self.triangles.iter()) {
-                let n = face_normal(positions, t);
-                *f = n;
-                for c in t {
-                    if let Some(a) = acc.get_mut(*c as usize) {
-                        *a += n;
-                    }
-                }
-            }
-            for a in acc.iter_mut() {
-                *a = a.try_normalize().unwrap_or(Vec3A::Z);
-            }
-            changed.extend(0..self.normals.len() as u32);
+        if dirty.len().saturating_mul(REGION_PASS_DENOMINATOR) > self.verts.len() {
+            self.region_pass(positions);
+            changed.extend_from_slice(&self.verts);
             return;
         }
         self.next_stamp();
@@ -126,36 +179,219 @@ impl NormalCache {
         for &v in dirty {
             let v = v as usize;
             let (Some(&a), Some(&b)) = (self.offsets.get(v), self.offsets.get(v + 1)) else { continue };
-            for i in a as usize..b as usize {
-                let t = self.incident[i] as usize;
-                if self.tri_stamp[t] == stamp {
+            for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
+                let t = t as usize;
+                let (Some(ts), Some(tri), Some(f)) =
+                    (self.tri_stamp.get_mut(t), self.tris.get(t), self.face.get_mut(t))
+                else {
+                    continue;
+                };
+                if *ts == stamp {
                     continue;
                 }
-                self.tri_stamp[t] = stamp;
-                let tri = self.triangles[t];
-                self.face[t] = face_normal(positions, &tri);
-                for c in tri {
-                    if self.vert_stamp[c as usize] != stamp {
-                        self.vert_stamp[c as usize] = stamp;
-                        changed.push(c);
+                *ts = stamp;
+                *f = face_normal(positions, tri);
+                for &c in tri {
+                    if let Some(vs) = self.vert_stamp.get_mut(c as usize) {
+                        if *vs != stamp {
+                            *vs = stamp;
+                            changed.push(c);
+                        }
                     }
                 }
             }
         }
-        for &v in &changed[start..] {
-            self.normals[v as usize] = self.vertex_normal(v as usize);
+        for &v in changed.get(start..).unwrap_or(&[]) {
+            let v = v as usize;
+            let n = self.vertex_normal(v);
+            if let Some(o) = self.normals.get_mut(v) {
+                *o = n;
+            }
+        }
+    }
+
+    /// Every region triangle, scattered in ascending order onto `fixed`, then normalised:
+    /// the same sums in the same order as [`NormalCache::vertex_normal`].
+    fn region_pass(&mut self, positions: &[Vec3A]) {
+        let acc = &mut self.normals;
+        for &v in &self.verts {
+            if let (Some(a), Some(&f)) = (acc.get_mut(v as usize), self.fixed.get(v as usize)) {
+                *a = f;
+            }
+        }
+        for (f, t) in self.face.iter_mut().zip(self.tris.iter()) {
+            let n = face_normal(positions, t);
+            *f = n;
+            for &c in t {
+                if let Some(a) = acc.get_mut(c as usize) {
+                    *a += n;
+                }
+            }
+        }
+        for &v in &self.verts {
+            if let Some(a) = acc.get_mut(v as usize) {
+                *a = unit(*a);
+            }
         }
     }
 }
 
-/// A dirty set larger than 1 / this of the vertices takes the full pass.
-const FULL_PASS_DENOMINATOR: usize = 4;
+/// A region larger than this many times the dirty set takes the one-ring walk.
+const REGION_PASS_DENOMINATOR: usize = 3;
 
+#[inline]
+fn unit(v: Vec3A) -> Vec3A {
+    v.try_normalize().unwrap_or(Vec3A::Z)
+}
+
+#[inline]
 fn face_normal(p: &[Vec3A], t: &[u32; 3]) -> Vec3A {
     match (p.get(t[0] as usize), p.get(t[1] as usize), p.get(t[2] as usize)) {
         (Some(&a), Some(&b), Some(&c)) => (b - a).cross(c - a),
         _ => Vec3A::ZERO,
     }
+}
+
+/// Per-corner normals with the IndexedFaceSet `creaseAngle` applied (VRML97 §6.23: faces
+/// meeting at an angle below the crease angle are smooth-shaded across their edge, others
+/// show a crease; 0, the default, is faceted).
+///
+/// The normal of corner (t, k) at vertex v is the normalised area-weighted sum of the
+/// triangles around v whose face normal is within `creaseAngle` of t's (t itself always
+/// counts, so a crease angle of 0 gives t's face normal). **Choice:** which faces are
+/// smoothed together is decided once, on the neutral mesh, and kept while the face deforms,
+/// so the shading does not jump when a deformation carries two faces across the threshold
+/// (a browser recomputing from scratch each frame would reclassify); the sums use the
+/// current face normals. Corners with the same set of triangles share one *slot*: a vertex
+/// inside a smooth region has one slot, whose normal is the smooth vertex normal (to
+/// rounding) when every face around it is smoothed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CreaseTable {
+    /// Slot of each corner: `3 t + k`.
+    corner_slot: Vec<u32>,
+    /// Slot -> triangles (CSR), ascending.
+    offsets: Vec<u32>,
+    tris: Vec<u32>,
+}
+
+impl CreaseTable {
+    /// Classify the corners of `triangles` on the neutral `positions` with `crease_angle`
+    /// radians. Triangles must index `positions` (others get an empty slot).
+    pub fn new(positions: &[Vec3A], triangles: &[[u32; 3]], crease_angle: f32) -> CreaseTable {
+        let n = positions.len();
+        let face: Vec<Vec3A> = triangles.iter().map(|t| face_normal(positions, t)).collect();
+        let unit_face: Vec<Option<Vec3A>> = face.iter().map(|f| f.try_normalize()).collect();
+        let mut around: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (ti, t) in triangles.iter().enumerate() {
+            for &c in t {
+                if let Some(a) = around.get_mut(c as usize) {
+                    if a.last() != Some(&(ti as u32)) {
+                        a.push(ti as u32);
+                    }
+                }
+            }
+        }
+        let cos_limit = if crease_angle.is_finite() { crease_angle.max(0.0).cos() } else { -1.0 };
+        let smooth_everything = crease_angle >= std::f32::consts::PI;
+        let mut corner_slot = vec![0u32; triangles.len() * 3];
+        let mut offsets = vec![0u32];
+        let mut tris: Vec<u32> = Vec::new();
+        // Slots of the vertex being classified: (start, end) ranges into `tris`.
+        let mut slots_of_vertex: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut set = Vec::new();
+        for (ti, t) in triangles.iter().enumerate() {
+            for (k, &c) in t.iter().enumerate() {
+                let Some(ring) = around.get(c as usize) else { continue };
+                set.clear();
+                let own = unit_face.get(ti).copied().flatten();
+                for &o in ring {
+                    let smooth = smooth_everything
+                        || o as usize == ti
+                        || match (own, unit_face.get(o as usize).copied().flatten()) {
+                            (Some(a), Some(b)) => a.dot(b) > cos_limit,
+                            // A degenerate face has no direction: smooth it with everything.
+                            _ => true,
+                        };
+                    if smooth {
+                        set.push(o);
+                    }
+                }
+                let known = slots_of_vertex.get(c as usize).and_then(|slots| {
+                    slots.iter().copied().find(|&sl| {
+                        let (a, b) = (offsets[sl as usize] as usize, offsets[sl as usize + 1] as usize);
+                        tris.get(a..b) == Some(&set[..])
+                    })
+                });
+                let slot = match known {
+                    Some(sl) => sl,
+                    None => {
+                        let sl = (offsets.len() - 1) as u32;
+                        tris.extend_from_slice(&set);
+                        offsets.push(tris.len() as u32);
+                        if let Some(v) = slots_of_vertex.get_mut(c as usize) {
+                            v.push(sl);
+                        }
+                        sl
+                    }
+                };
+                corner_slot[ti * 3 + k] = slot;
+            }
+        }
+        CreaseTable { corner_slot, offsets, tris }
+    }
+
+    /// Number of distinct corner normals.
+    pub fn slot_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Slot of corner `k` of triangle `t`.
+    pub fn slot(&self, t: usize, k: usize) -> Option<usize> {
+        self.corner_slot.get(t * 3 + k).map(|&s| s as usize)
+    }
+
+    /// Unit normal of every slot given the current face normals (`face[t]`, unnormalised,
+    /// in triangle order), into `out`.
+    pub fn slot_normals(&self, face: &[Vec3A], out: &mut Vec<Vec3A>) {
+        out.clear();
+        out.extend(self.offsets.windows(2).map(|w| {
+            let mut acc = Vec3A::ZERO;
+            for &t in self.tris.get(w[0] as usize..w[1] as usize).unwrap_or(&[]) {
+                acc += face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
+            }
+            unit(acc)
+        }));
+    }
+
+    /// Per-corner unit normals of the mesh at `positions` (`3 t + k`), into `out`, through
+    /// `map` (e.g. to world space).
+    pub fn corner_normals(
+        &self,
+        positions: &[Vec3A],
+        triangles: &[[u32; 3]],
+        scratch: &mut CreaseScratch,
+        mut map: impl FnMut(Vec3A) -> glam::Vec3,
+        out: &mut Vec<[glam::Vec3; 3]>,
+    ) {
+        scratch.face.clear();
+        scratch.face.extend(triangles.iter().map(|t| face_normal(positions, t)));
+        self.slot_normals(&scratch.face, &mut scratch.slots);
+        scratch.mapped.clear();
+        scratch.mapped.extend(scratch.slots.iter().map(|&n| map(n)));
+        out.clear();
+        out.extend(self.corner_slot.chunks_exact(3).map(|c| {
+            let get = |s: u32| scratch.mapped.get(s as usize).copied().unwrap_or(glam::Vec3::Z);
+            [get(c[0]), get(c[1]), get(c[2])]
+        }));
+    }
+}
+
+/// Reusable buffers of [`CreaseTable::corner_normals`].
+#[derive(Clone, Debug, Default)]
+pub struct CreaseScratch {
+    face: Vec<Vec3A>,
+    slots: Vec<Vec3A>,
+    mapped: Vec<glam::Vec3>,
 }
 
 #[cfg(test)]
@@ -212,5 +448,36 @@ mod tests {
         cache.update(&a(&p), &all, &mut changed);
         assert_eq!(changed.len(), p.len());
         assert_eq!(cache.normals(), NormalCache::new(&a(&p), &t).normals());
+    }
+
+    #[test]
+    fn region_paths_agree_bit_for_bit() {
+        let (mut p, t) = grid(9);
+        let a = |p: &[Vec3]| p.iter().map(|&v| Vec3A::from(v)).collect::<Vec<_>>();
+        let movable: Vec<u32> = vec![10, 11, 12, 19, 20, 21, 40];
+        let mut cache = NormalCache::new(&a(&p), &t);
+        cache.set_region(&movable);
+        let fresh_like = |p: &[Vec3]| {
+            let mut c = NormalCache::new(&a(p), &t);
+            c.set_region(&movable);
+            c
+        };
+        for step in 0..4 {
+            // One vertex (one-ring walk), then all movable ones (region pass).
+            let moved: Vec<u32> = if step % 2 == 0 { vec![movable[step]] } else { movable.clone() };
+            for &m in &moved {
+                p[m as usize] += Vec3::new(0.05, 0.1 * step as f32, -0.2);
+            }
+            let mut changed = Vec::new();
+            cache.update(&a(&p), &moved, &mut changed);
+            // A cache built on these positions with the same region: same bits. (Its fixed
+            // part comes from the neutral positions here since outside triangles never move.)
+            let mut rebuilt = fresh_like(&p);
+            rebuilt.set_region(&movable);
+            assert_eq!(cache.normals(), rebuilt.normals(), "step {step}");
+            for (x, y) in cache.normals().iter().zip(vertex_normals(&p, &t)) {
+                assert!((Vec3::from(*x) - y).abs().max_element() < 1e-5, "step {step}");
+            }
+        }
     }
 }
