@@ -620,43 +620,21 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
         let mut dec = ArithDecoder::start(&mut self.r, self.opts.rewind).map_err(&err)?;
         let mut symbols = Vec::new();
         for i in self.body.coding_order() {
-            let step = self.body.step(i);
-            let range = self.body.ranges[i];
-            let (sym, alphabet, level) = if intra {
-                let t = super::model::Uniform::new(range.intra_symbols());
-                let s = dec.decode(&mut self.r, &t).map_err(&err)?;
-                (s, t.symbols(), s as i32 + range.i_min)
-            } else {
-                let m = self.body.inter[i].as_mut().ok_or(DecodeError::ArithDesync {
-                    bit: start,
-                    frame: index,
-                    segment: "bap",
-                })?;
-                let s = dec.decode(&mut self.r, m).map_err(&err)?;
-                let n = m.symbols();
-                m.update(s);
-                (s, n, s as i32 + range.p_min)
-            };
-            let delta = i64::from(level) * i64::from(if step == 0 { 1 } else { step });
-            let value = if intra { delta } else { i64::from(self.body.rec[i]) + delta };
-            let value = i32::try_from(value).map_err(|_| DecodeError::ValueOutOfRange {
-                bit: self.r.pos(),
-                frame: index,
-                param: bap_label(i as u16 + 1),
-                value,
-                min: i64::from(i32::MIN),
-                max: i64::from(i32::MAX),
-            })?;
+            let p = Param { index, segment: "bap", start, label: || bap_label(i as u16 + 1) };
+            let (value, sym) = decode_parameter(
+                &mut dec,
+                &mut self.r,
+                intra,
+                self.body.ranges[i],
+                self.body.step(i),
+                self.body.rec[i],
+                self.body.inter[i].as_mut(),
+                &p,
+            )?;
             self.body.rec[i] = value;
             frame.values[i] = value;
             if tr.on {
-                symbols.push(SymbolTrace {
-                    param: bap_label(i as u16 + 1),
-                    symbol: sym as u32,
-                    alphabet: alphabet as u32,
-                    level: i64::from(level),
-                    value: i64::from(value),
-                });
+                symbols.push(sym((p.label)()));
             }
         }
         dec.finish(&mut self.r).map_err(&err)?;
@@ -680,49 +658,81 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             if !self.face.mask[i] {
                 continue;
             }
-            let step = self.face.step(i);
-            let range = self.face.ranges[i];
-            let (sym, alphabet, level) = if intra {
-                let t = self.face.intra_table(i);
-                let s = dec.decode(&mut self.r, &t).map_err(&err)?;
-                (s, t.symbols(), s as i32 + range.i_min)
-            } else {
-                let m = self.face.inter[i].as_mut().ok_or(DecodeError::ArithDesync {
-                    bit: start,
-                    frame: index,
-                    segment: "fap",
-                })?;
-                let s = dec.decode(&mut self.r, m).map_err(&err)?;
-                let n = m.symbols();
-                m.update(s);
-                (s, n, s as i32 + range.p_min)
-            };
-            let delta = i64::from(level) * i64::from(if step == 0 { 1 } else { step });
-            let value = if intra { delta } else { i64::from(self.face.rec[i]) + delta };
-            let value = i32::try_from(value).map_err(|_| DecodeError::ValueOutOfRange {
-                bit: self.r.pos(),
-                frame: index,
-                param: fap_label(i as u8 + 1),
-                value,
-                min: i64::from(i32::MIN),
-                max: i64::from(i32::MAX),
-            })?;
+            let p = Param { index, segment: "fap", start, label: || fap_label(i as u8 + 1) };
+            let (value, sym) = decode_parameter(
+                &mut dec,
+                &mut self.r,
+                intra,
+                self.face.ranges[i],
+                self.face.step(i),
+                self.face.rec[i],
+                self.face.inter[i].as_mut(),
+                &p,
+            )?;
             self.face.rec[i] = value;
             frame.values[i] = value;
             if tr.on {
-                symbols.push(SymbolTrace {
-                    param: fap_label(i as u8 + 1),
-                    symbol: sym as u32,
-                    alphabet: alphabet as u32,
-                    level: i64::from(level),
-                    value: i64::from(value),
-                });
+                symbols.push(sym((p.label)()));
             }
         }
         dec.finish(&mut self.r).map_err(&err)?;
         tr.segment("fap", start, self.r.pos(), symbols);
         Ok(())
     }
+}
+
+/// Where a parameter's symbol sits, for errors and the trace.
+struct Param<L> {
+    index: usize,
+    segment: &'static str,
+    start: u64,
+    label: L,
+}
+
+/// One low-level FAP or BAP of a segment (§3.3, §1.6.4): its symbol from the uniform I-range
+/// table (intra) or the adaptive P-range model (then updated), and the reconstruction from the
+/// previous value. Returns the value and a trace builder for the symbol.
+#[allow(clippy::too_many_arguments)]
+fn decode_parameter<M: AdaptiveModel, L: Fn() -> String>(
+    dec: &mut ArithDecoder,
+    r: &mut BitReader<'_>,
+    intra: bool,
+    range: super::state::Ranges,
+    step: i32,
+    previous: i32,
+    inter: Option<&mut M>,
+    p: &Param<L>,
+) -> Result<(i32, impl FnOnce(String) -> SymbolTrace), DecodeError> {
+    let err = arith_error(p.index, p.segment);
+    let (sym, alphabet, level) = if intra {
+        let t = super::model::Uniform::new(range.intra_symbols());
+        let s = dec.decode(r, &t).map_err(&err)?;
+        (s, t.symbols(), s as i32 + range.i_min)
+    } else {
+        let m = inter.ok_or(DecodeError::ArithDesync { bit: p.start, frame: p.index, segment: p.segment })?;
+        let s = dec.decode(r, m).map_err(&err)?;
+        let n = m.symbols();
+        m.update(s);
+        (s, n, s as i32 + range.p_min)
+    };
+    let delta = i64::from(level) * i64::from(if step == 0 { 1 } else { step });
+    let wide = if intra { delta } else { i64::from(previous) + delta };
+    let value = i32::try_from(wide).map_err(|_| DecodeError::ValueOutOfRange {
+        bit: r.pos(),
+        frame: p.index,
+        param: (p.label)(),
+        value: wide,
+        min: i64::from(i32::MIN),
+        max: i64::from(i32::MAX),
+    })?;
+    let trace = move |param| SymbolTrace {
+        param,
+        symbol: sym as u32,
+        alphabet: alphabet as u32,
+        level: i64::from(level),
+        value: i64::from(value),
+    };
+    Ok((value, trace))
 }
 
 /// Collects the trace of one frame when tracing is on.
