@@ -1,24 +1,70 @@
-//! One 640x480 frame of a ~6,000-vertex avatar on one core (the renderer is single-threaded).
-//! The synthetic face stands in until the sample avatar is merged: 90-segment head sphere,
-//! two 45-segment eyes and a mouth box, 5,864 vertices, 11,552 triangles.
+//! One 640x480 frame of the sample avatar (`samples/avatar.wrl`: 6,102 vertices in 11 meshes)
+//! on one core (the renderer is single-threaded), neutral pose, front view.
+//!
+//! The `*_cpu` variants time the bench thread's CPU (`CLOCK_THREAD_CPUTIME_ID`): the project
+//! machine is shared, so wall time mostly measures the wait for a core. Image encoding is not
+//! part of the frame (the picture buffer is reused, as `fba play` does).
+//!
+//! The synthetic face (`render::synthetic`, 90 segments, 5,864 vertices) is kept as a second
+//! subject: it fills more of the picture than the sample avatar.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use fba::face::{Avatar, Pose};
 use fba::render::{neutral_pose, synthetic, RenderOptions, Renderer};
 
-fn bench_render(c: &mut Criterion) {
-    let avatar = synthetic::avatar(&synthetic::Options { segments: 90, ..Default::default() });
-    let vertices: usize = avatar.geometries.iter().map(|g| g.positions.len()).sum();
-    let triangles: usize = avatar.geometries.iter().map(|g| g.triangles.len()).sum();
-    eprintln!("synthetic avatar: {vertices} vertices, {triangles} triangles");
-    let pose = neutral_pose(&avatar);
+/// CPU time of the calling thread.
+fn thread_cpu_time() -> Duration {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec to a valid pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return Duration::ZERO;
+    }
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+fn bench_subject(c: &mut Criterion, name: &str, avatar: &Avatar, pose: &Pose) {
     let mut group = c.benchmark_group("render_640x480");
-    for ss in [1u32, 2, 3] {
+    for ss in [1u32, 2] {
         let opts = RenderOptions { supersample: ss, ..RenderOptions::default() };
-        let mut r = Renderer::new(&avatar, opts).expect("renderer");
+        let mut r = Renderer::new(avatar, opts).expect("renderer");
         let mut img = image::RgbImage::new(640, 480);
-        group.bench_function(format!("synthetic_ss{ss}"), |b| b.iter(|| r.render_into(black_box(&pose), &mut img)));
+        group.bench_function(format!("{name}_ss{ss}_cpu"), |b| {
+            b.iter_custom(|iters| {
+                let start = thread_cpu_time();
+                for _ in 0..iters {
+                    r.render_into(black_box(pose), &mut img);
+                }
+                thread_cpu_time().saturating_sub(start)
+            })
+        });
+        group.bench_function(format!("{name}_ss{ss}_wall"), |b| {
+            b.iter_custom(|iters| {
+                let start = Instant::now();
+                for _ in 0..iters {
+                    r.render_into(black_box(pose), &mut img);
+                }
+                start.elapsed()
+            })
+        });
     }
     group.finish();
+}
+
+fn bench_render(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/avatar.wrl");
+    let avatar = Avatar::load(&path).expect("samples/avatar.wrl loads");
+    let vertices: usize = avatar.instances.iter().map(|i| avatar.geometries[i.geometry].positions.len()).sum();
+    eprintln!("sample avatar: {vertices} vertices, {} meshes", avatar.instances.len());
+    let pose = neutral_pose(&avatar);
+    bench_subject(c, "sample_avatar", &avatar, &pose);
+
+    let avatar = synthetic::avatar(&synthetic::Options { segments: 90, ..Default::default() });
+    let pose = neutral_pose(&avatar);
+    bench_subject(c, "synthetic", &avatar, &pose);
 }
 
 criterion_group!(benches, bench_render);

@@ -40,6 +40,14 @@ pub enum RenderError {
     /// Supersampling factor outside the supported range.
     #[error("supersampling factor {0} is outside 1..={max}", max = raster::MAX_SUPERSAMPLE)]
     BadSupersample(u32),
+    /// Picture size times supersampling needs a sample buffer above the limit.
+    #[error("{samples} samples (size x supersampling squared) is above the limit of {max}; lower the size or the supersampling")]
+    TooManySamples {
+        /// Samples the options need.
+        samples: u64,
+        /// Largest accepted.
+        max: u64,
+    },
     /// A "WxH" size string that does not parse.
     #[error("cannot read image size {0:?}: expected WIDTHxHEIGHT, e.g. 640x480")]
     BadSizeSyntax(String),

@@ -32,6 +32,9 @@ use crate::face::{Avatar, Material, Pose};
 pub const MAX_SIDE: u32 = 8192;
 /// Largest supersampling factor per axis.
 pub const MAX_SUPERSAMPLE: u32 = 4;
+/// Largest sample buffer (samples; 8 bytes each): 8192x8192 without supersampling,
+/// 4096x4096 at 2x2.
+pub const MAX_SAMPLES: u64 = 1 << 26;
 /// Sub-sample precision of snapped vertex positions (bits).
 const SUB_BITS: u32 = 8;
 const SUB: i64 = 1 << SUB_BITS;
@@ -207,19 +210,94 @@ fn outcode(c: Vec4) -> u8 {
     code
 }
 
+/// Mesh vertex index of a corner that clipping created.
+const NO_VERTEX: u32 = u32::MAX;
+/// Marks a vertex inside every plane whose perspective division failed (w = 0).
+const CODE_UNPROJECTABLE: u8 = 0x80;
+/// Most samples per pixel.
+const MAX_PIXEL_SAMPLES: usize = (MAX_SUPERSAMPLE * MAX_SUPERSAMPLE) as usize;
+
+/// A vertex on the sample grid: snapped position (1/`SUB` sample, y down), depth, 1/w.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct ScreenVert {
+    x: i64,
+    y: i64,
+    z: f32,
+    inv_w: f32,
+}
+
+/// Perspective division and viewport transform onto the `sw` x `sh` sample grid, snapped to
+/// 1/`SUB` sample. Shared vertices (projected once per mesh) and the corners of clipped
+/// triangles go through this one function, so a vertex lands on the same fixed-point position
+/// whichever triangle uses it.
+#[inline]
+fn project(c: Vec4, sw: f32, sh: f32) -> Option<ScreenVert> {
+    if !(c.w > 0.0) {
+        return None;
+    }
+    let iw = 1.0 / c.w;
+    let fx = (c.x * iw * 0.5 + 0.5) * sw;
+    let fy = (0.5 - c.y * iw * 0.5) * sh;
+    Some(ScreenVert {
+        x: (fx * SUB as f32).round() as i64,
+        y: (fy * SUB as f32).round() as i64,
+        z: c.z * iw,
+        inv_w: iw,
+    })
+}
+
+/// What shading needs of one triangle corner.
+#[derive(Clone, Copy, Debug, Default)]
+struct Corner {
+    pos: Vec3,
+    nrm: Vec3,
+    uv: Vec2,
+    /// Mesh vertex index, or [`NO_VERTEX`].
+    vert: u32,
+}
+
+/// Which surface a triangle belongs to.
+#[derive(Clone, Copy, Debug)]
+struct TriMeta {
+    geometry: u32,
+    /// Index of the mesh in the pose.
+    mesh: u32,
+    /// Index of the source triangle in its geometry (shared by the pieces of a clipped one).
+    source: u32,
+    two_sided: bool,
+}
+
 /// A triangle that reached the sample buffer, with what shading needs.
 #[derive(Clone, Copy, Debug)]
 struct RasterTri {
-    /// Snapped vertex positions in sample units.
-    sx: [f32; 3],
-    sy: [f32; 3],
-    inv_area: f32,
+    /// Corner 0 in sample units.
+    x0: f32,
+    y0: f32,
+    /// Screen-space barycentric weights of corners 1 and 2 as gradients from corner 0:
+    /// `l = g[0]·(x - x0) + g[1]·(y - y0)`.
+    l1: [f32; 2],
+    l2: [f32; 2],
     inv_w: [f32; 3],
-    pos: [Vec3; 3],
-    nrm: [Vec3; 3],
-    uv: [Vec2; 3],
-    geometry: u32,
-    two_sided: bool,
+    corners: [Corner; 3],
+    meta: TriMeta,
+}
+
+impl RasterTri {
+    /// Whether `other` continues the same smooth surface: same mesh and a shared vertex with
+    /// the same texture coordinate (or a piece of the same clipped triangle). Such triangles
+    /// interpolate the same normals across their shared edge, so one shading sample serves
+    /// a pixel they split.
+    fn continues(&self, other: &RasterTri) -> bool {
+        if self.meta.mesh != other.meta.mesh {
+            return false;
+        }
+        if self.meta.source == other.meta.source {
+            return true;
+        }
+        self.corners
+            .iter()
+            .any(|a| a.vert != NO_VERTEX && other.corners.iter().any(|b| b.vert == a.vert && b.uv == a.uv))
+    }
 }
 
 /// Edge function of edge a->b at p (fixed point, y down): positive on the inside of a
@@ -227,11 +305,6 @@ struct RasterTri {
 /// from outside, VRML97) runs counter-clockwise on screen too, so its orient is negative.
 #[inline]
 fn orient(ax: i64, ay: i64, bx: i64, by: i64, px: i64, py: i64) -> i64 {
-    (bx - ax) * (py - ay) - (by - ay) * (px - ax)
-}
-
-#[inline]
-fn orient_f(ax: f32, ay: f32, bx: f32, by: f32, px: f32, py: f32) -> f32 {
     (bx - ax) * (py - ay) - (by - ay) * (px - ax)
 }
 
@@ -243,38 +316,95 @@ fn is_top_left(ax: i64, ay: i64, bx: i64, by: i64) -> bool {
 }
 
 /// The supersampled coverage/depth buffer and the frame's triangles.
+///
+/// Each sample row remembers the span of columns triangles touched this frame, so the next
+/// frame clears only those and the resolve fills the rest of the picture with the background
+/// without reading the buffer.
 #[derive(Debug, Default)]
 struct Buffers {
     sw: usize,
     sh: usize,
     depth: Vec<f32>,
     ids: Vec<u32>,
+    /// Per sample row: columns `span_lo..span_hi` may hold triangle samples (empty when
+    /// `span_lo >= span_hi`); everything else is at its cleared value.
+    span_lo: Vec<u32>,
+    span_hi: Vec<u32>,
     tris: Vec<RasterTri>,
 }
 
 impl Buffers {
     fn reset(&mut self, sw: usize, sh: usize) {
-        self.sw = sw;
-        self.sh = sh;
         let n = sw * sh;
-        self.depth.clear();
-        self.depth.resize(n, f32::INFINITY);
-        self.ids.clear();
-        self.ids.resize(n, EMPTY);
+        if self.sw != sw || self.sh != sh || self.depth.len() != n || self.ids.len() != n || self.span_lo.len() != sh {
+            self.sw = sw;
+            self.sh = sh;
+            self.depth.clear();
+            self.depth.resize(n, f32::INFINITY);
+            self.ids.clear();
+            self.ids.resize(n, EMPTY);
+            self.span_lo.clear();
+            self.span_lo.resize(sh, u32::MAX);
+            self.span_hi.clear();
+            self.span_hi.resize(sh, 0);
+        } else {
+            for (row, (lo, hi)) in self.span_lo.iter_mut().zip(self.span_hi.iter_mut()).enumerate() {
+                if *lo < *hi {
+                    let range = row * sw + *lo as usize..row * sw + (*hi as usize).min(sw);
+                    if let Some(d) = self.depth.get_mut(range.clone()) {
+                        d.fill(f32::INFINITY);
+                    }
+                    if let Some(i) = self.ids.get_mut(range) {
+                        i.fill(EMPTY);
+                    }
+                }
+                *lo = u32::MAX;
+                *hi = 0;
+            }
+        }
         self.tris.clear();
     }
 
-    /// Scan-convert one triangle (vertices already snapped, positively oriented).
-    fn rasterize(&mut self, x: [i64; 3], y: [i64; 3], z: [f32; 3], id: u32) {
+    /// Record a triangle (snapped corners, signed doubled area `area`, nonzero) and
+    /// scan-convert it. Returns whether any sample centre lay inside it.
+    fn push_triangle(&mut self, s: [ScreenVert; 3], area: i64, corners: [Corner; 3], meta: TriMeta) -> bool {
+        // Rasterise with positive orientation.
+        let o = if area < 0 { [0usize, 2, 1] } else { [0, 1, 2] };
+        let Ok(id) = u32::try_from(self.tris.len()) else { return false };
+        if id == EMPTY || area == 0 {
+            return false;
+        }
+        let (x, y) = (o.map(|k| s[k].x), o.map(|k| s[k].y));
+        let inv = SUB as f64 / area.unsigned_abs() as f64;
+        let grad = |d: i64| (d as f64 * inv) as f32;
+        self.tris.push(RasterTri {
+            x0: x[0] as f32 / SUB as f32,
+            y0: y[0] as f32 / SUB as f32,
+            l1: [grad(y[2] - y[0]), grad(x[0] - x[2])],
+            l2: [grad(y[0] - y[1]), grad(x[1] - x[0])],
+            inv_w: o.map(|k| s[k].inv_w),
+            corners: o.map(|k| corners[k]),
+            meta,
+        });
+        let covered = self.rasterize(x, y, o.map(|k| s[k].z), id);
+        if !covered {
+            self.tris.pop();
+        }
+        covered
+    }
+
+    /// Scan-convert one triangle (vertices already snapped, positively oriented). Returns
+    /// whether any sample centre lay inside it (whatever the depth test said).
+    fn rasterize(&mut self, x: [i64; 3], y: [i64; 3], z: [f32; 3], id: u32) -> bool {
         let area = orient(x[0], y[0], x[1], y[1], x[2], y[2]);
         if area <= 0 {
-            return;
+            return false;
         }
         let half = SUB / 2;
-        let min_x = x.iter().copied().min().unwrap_or(0);
-        let max_x = x.iter().copied().max().unwrap_or(0);
-        let min_y = y.iter().copied().min().unwrap_or(0);
-        let max_y = y.iter().copied().max().unwrap_or(0);
+        let min_x = x[0].min(x[1]).min(x[2]);
+        let max_x = x[0].max(x[1]).max(x[2]);
+        let min_y = y[0].min(y[1]).min(y[2]);
+        let max_y = y[0].max(y[1]).max(y[2]);
         // Sample i has its centre at i*SUB + SUB/2.
         let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
         let last = |hi: i64| (hi - half).div_euclid(SUB);
@@ -283,7 +413,7 @@ impl Buffers {
         let y0 = first(min_y).max(0);
         let y1 = last(max_y).min(self.sh as i64 - 1);
         if x0 > x1 || y0 > y1 {
-            return;
+            return false;
         }
         // Edges opposite each vertex: e0 = v1->v2, e1 = v2->v0, e2 = v0->v1.
         let edges = [(1usize, 2usize), (2, 0), (0, 1)];
@@ -303,34 +433,50 @@ impl Buffers {
         let (dz1, dz2) = (f64::from(z[1] - z[0]), f64::from(z[2] - z[0]));
         let w1 = orient(x[2], y[2], x[0], y[0], px, py) as f64;
         let w2 = orient(x[0], y[0], x[1], y[1], px, py) as f64;
-        let z_start = f64::from(z[0]) + (w1 * dz1 + w2 * dz2) * inv_area;
+        let mut z_row = f64::from(z[0]) + (w1 * dz1 + w2 * dz2) * inv_area;
         let dzdx = ((step_x[1] as f64) * dz1 + (step_x[2] as f64) * dz2) * inv_area;
         let dzdy = ((step_y[1] as f64) * dz1 + (step_y[2] as f64) * dz2) * inv_area;
+        let (lo, hi) = (x0 as usize, x1 as usize + 1);
         let sw = self.sw;
-        for sy in y0..=y1 {
-            let mut w = row;
-            let mut zf = z_start + dzdy * (sy - y0) as f64;
-            let base = sy as usize * sw;
-            for sx in x0..=x1 {
-                if (w[0] | w[1] | w[2]) >= 0 {
-                    let i = base + sx as usize;
+        let mut covered = false;
+        for sy in y0 as usize..=y1 as usize {
+            let range = sy * sw + lo..sy * sw + hi;
+            let (Some(depth), Some(ids)) = (self.depth.get_mut(range.clone()), self.ids.get_mut(range)) else {
+                break;
+            };
+            let [mut w0, mut w1, mut w2] = row;
+            let mut zf = z_row;
+            let mut inside_row = false;
+            for (d, slot) in depth.iter_mut().zip(ids.iter_mut()) {
+                if (w0 | w1 | w2) >= 0 {
+                    inside_row = true;
                     let zs = zf as f32;
-                    if let (Some(d), Some(slot)) = (self.depth.get_mut(i), self.ids.get_mut(i)) {
-                        if zs < *d {
-                            *d = zs;
-                            *slot = id;
-                        }
+                    if zs < *d {
+                        *d = zs;
+                        *slot = id;
                     }
+                } else if inside_row {
+                    // Convex: once out again, the rest of the row is outside.
+                    break;
                 }
-                w[0] += step_x[0];
-                w[1] += step_x[1];
-                w[2] += step_x[2];
+                w0 += step_x[0];
+                w1 += step_x[1];
+                w2 += step_x[2];
                 zf += dzdx;
+            }
+            if inside_row {
+                covered = true;
+                if let (Some(a), Some(b)) = (self.span_lo.get_mut(sy), self.span_hi.get_mut(sy)) {
+                    *a = (*a).min(lo as u32);
+                    *b = (*b).max(hi as u32);
+                }
             }
             row[0] += step_y[0];
             row[1] += step_y[1];
             row[2] += step_y[2];
+            z_row += dzdy;
         }
+        covered
     }
 }
 
@@ -344,8 +490,18 @@ pub struct Renderer {
     textures: Vec<Option<Arc<Texture>>>,
     mirrored: Vec<bool>,
     lights: Vec<WorldLight>,
+    /// Sum of the lights' ambient colours.
+    ambient_light: Vec3,
     buffers: Buffers,
-    clip_scratch: Vec<Vec4>,
+    scratch: VertexScratch,
+}
+
+/// Per-vertex work of one mesh, reused between meshes and frames.
+#[derive(Debug, Default)]
+struct VertexScratch {
+    clip: Vec<Vec4>,
+    codes: Vec<u8>,
+    screen: Vec<ScreenVert>,
 }
 
 /// What the renderer keeps of each geometry.
@@ -370,6 +526,10 @@ impl Renderer {
         if options.supersample == 0 || options.supersample > MAX_SUPERSAMPLE {
             return Err(RenderError::BadSupersample(options.supersample));
         }
+        let samples = u64::from(options.width * options.supersample) * u64::from(options.height * options.supersample);
+        if samples > MAX_SAMPLES {
+            return Err(RenderError::TooManySamples { samples, max: MAX_SAMPLES });
+        }
         let materials = avatar.geometries.iter().map(|g| ShadeMaterial::new(&g.material)).collect();
         let geometries = avatar
             .geometries
@@ -390,8 +550,9 @@ impl Renderer {
             textures: vec![None; avatar.geometries.len()],
             mirrored,
             lights: Vec::new(),
+            ambient_light: Vec3::ZERO,
             buffers: Buffers::default(),
-            clip_scratch: Vec::new(),
+            scratch: VertexScratch::default(),
         };
         r.set_camera(camera);
         Ok(r)
@@ -420,6 +581,7 @@ impl Renderer {
                 }
             })
             .collect();
+        self.ambient_light = self.lights.iter().map(|l| l.ambient).sum();
     }
 
     /// The camera in use.
@@ -446,7 +608,8 @@ impl Renderer {
         img
     }
 
-    /// Draw a pose into `img` (resized to the configured size when it differs).
+    /// Draw a pose into `img` (resized to the configured size when it differs). Allocates
+    /// nothing once the buffers have grown to the avatar's size.
     pub fn render_into(&mut self, pose: &Pose, img: &mut RgbImage) {
         let (w, h) = (self.options.width, self.options.height);
         if img.dimensions() != (w, h) {
@@ -454,163 +617,220 @@ impl Renderer {
         }
         let n = self.options.supersample as usize;
         self.buffers.reset(w as usize * n, h as usize * n);
-        for mesh in &pose.meshes {
-            self.draw_mesh(mesh);
+        for (index, mesh) in pose.meshes.iter().enumerate() {
+            self.draw_mesh(index, mesh);
         }
         self.resolve(img);
     }
 
-    fn draw_mesh(&mut self, mesh: &crate::face::PosedMesh) {
-        let Some(slot) = self.geometries.get_mut(mesh.geometry) else { return };
-        // Taken out for the loop (emit needs &mut self), put back below.
-        let info = std::mem::replace(slot, GeometryInfo { triangles: Vec::new(), corner_uvs: None, solid: true });
+    fn draw_mesh(&mut self, index: usize, mesh: &crate::face::PosedMesh) {
+        let Some(info) = self.geometries.get(mesh.geometry) else { return };
+        let Ok(mesh_id) = u32::try_from(index) else { return };
         let mirrored = self.mirrored.get(mesh.instance).copied().unwrap_or(false);
         let has_texture = self.textures.get(mesh.geometry).is_some_and(|t| t.is_some());
         let uvs = info.corner_uvs.as_ref().filter(|_| has_texture);
+        let (sw, sh) = (self.buffers.sw as f32, self.buffers.sh as f32);
+
+        // Vertex stage: clip coordinates, outcodes, and the snapped screen position of every
+        // vertex inside all planes, once per vertex.
+        let scratch = &mut self.scratch;
         let vp = self.view_proj;
-        let mut clip = std::mem::take(&mut self.clip_scratch);
-        clip.clear();
-        clip.extend(mesh.positions.iter().map(|&p| vp * p.extend(1.0)));
-        let geometry = mesh.geometry as u32;
+        scratch.clip.clear();
+        scratch.codes.clear();
+        scratch.screen.clear();
+        for &p in &mesh.positions {
+            let c = vp * p.extend(1.0);
+            let mut code = outcode(c);
+            let screen = if code == 0 {
+                project(c, sw, sh).unwrap_or_else(|| {
+                    code = CODE_UNPROJECTABLE;
+                    ScreenVert::default()
+                })
+            } else {
+                ScreenVert::default()
+            };
+            scratch.clip.push(c);
+            scratch.codes.push(code);
+            scratch.screen.push(screen);
+        }
+
+        let meta_of = |t: usize| TriMeta {
+            geometry: mesh.geometry as u32,
+            mesh: mesh_id,
+            source: t as u32,
+            two_sided: !info.solid,
+        };
+        let corner = |i: usize, uv: Vec2, vert: u32| Corner {
+            pos: mesh.positions.get(i).copied().unwrap_or(Vec3::ZERO),
+            nrm: mesh.normals.get(i).copied().filter(|n| n.is_finite()).unwrap_or(Vec3::Z),
+            uv,
+            vert,
+        };
         for (t, tri) in info.triangles.iter().enumerate() {
             let idx = tri.map(|i| i as usize);
-            let (Some(&c0), Some(&c1), Some(&c2)) = (clip.get(idx[0]), clip.get(idx[1]), clip.get(idx[2])) else {
+            let (Some(&k0), Some(&k1), Some(&k2)) =
+                (scratch.codes.get(idx[0]), scratch.codes.get(idx[1]), scratch.codes.get(idx[2]))
+            else {
                 continue;
             };
-            let codes = [outcode(c0), outcode(c1), outcode(c2)];
-            if codes[0] & codes[1] & codes[2] != 0 {
+            if k0 & k1 & k2 != 0 {
                 continue;
             }
-            let nrm = |i: usize| mesh.normals.get(i).copied().filter(|n| n.is_finite()).unwrap_or(Vec3::Z);
-            let pos = |i: usize| mesh.positions.get(i).copied().unwrap_or(Vec3::ZERO);
             let corner_uv = uvs.and_then(|u| u.get(t)).copied().unwrap_or([Vec2::ZERO; 3]);
-            let verts = [
-                ClipVert { clip: c0, pos: pos(idx[0]), nrm: nrm(idx[0]), uv: corner_uv[0] },
-                ClipVert { clip: c1, pos: pos(idx[1]), nrm: nrm(idx[1]), uv: corner_uv[1] },
-                ClipVert { clip: c2, pos: pos(idx[2]), nrm: nrm(idx[2]), uv: corner_uv[2] },
-            ];
-            if (codes[0] | codes[1] | codes[2]) == 0 {
-                self.emit(&verts, geometry, info.solid, mirrored);
+            if (k0 | k1 | k2) == 0 {
+                // The common case: no clipping, corners already projected.
+                let (Some(&s0), Some(&s1), Some(&s2)) =
+                    (scratch.screen.get(idx[0]), scratch.screen.get(idx[1]), scratch.screen.get(idx[2]))
+                else {
+                    continue;
+                };
+                let area = orient(s0.x, s0.y, s1.x, s1.y, s2.x, s2.y);
+                if area == 0 || (!((area < 0) != mirrored) && info.solid) {
+                    continue;
+                }
+                let corners = [0, 1, 2].map(|k| corner(idx[k], corner_uv[k], tri[k]));
+                self.buffers.push_triangle([s0, s1, s2], area, corners, meta_of(t));
             } else {
+                let (Some(&c0), Some(&c1), Some(&c2)) =
+                    (scratch.clip.get(idx[0]), scratch.clip.get(idx[1]), scratch.clip.get(idx[2]))
+                else {
+                    continue;
+                };
+                let clip = [c0, c1, c2];
+                let verts = [0, 1, 2].map(|k| {
+                    let c = corner(idx[k], corner_uv[k], NO_VERTEX);
+                    ClipVert { clip: clip[k], pos: c.pos, nrm: c.nrm, uv: c.uv }
+                });
                 let mut poly = [ClipVert::default(); MAX_CLIP_VERTS];
                 let count = clip_polygon(&verts, &mut poly);
                 for k in 1..count.saturating_sub(1) {
-                    self.emit(&[poly[0], poly[k], poly[k + 1]], geometry, info.solid, mirrored);
+                    let piece = [poly[0], poly[k], poly[k + 1]];
+                    let Some(s) = project_all(&piece, sw, sh) else { continue };
+                    let area = orient(s[0].x, s[0].y, s[1].x, s[1].y, s[2].x, s[2].y);
+                    if area == 0 || (!((area < 0) != mirrored) && info.solid) {
+                        continue;
+                    }
+                    let corners = piece.map(|v| Corner { pos: v.pos, nrm: v.nrm, uv: v.uv, vert: NO_VERTEX });
+                    self.buffers.push_triangle(s, area, corners, meta_of(t));
                 }
             }
         }
-        if let Some(slot) = self.geometries.get_mut(mesh.geometry) {
-            *slot = info;
-        }
-        self.clip_scratch = clip;
     }
 
-    /// Project, cull, record and rasterise one clipped triangle.
-    fn emit(&mut self, v: &[ClipVert; 3], geometry: u32, solid: bool, mirrored: bool) {
-        let (sw, sh) = (self.buffers.sw as f32, self.buffers.sh as f32);
-        let mut x = [0i64; 3];
-        let mut y = [0i64; 3];
-        let mut z = [0f32; 3];
-        let mut inv_w = [0f32; 3];
-        for k in 0..3 {
-            let c = v[k].clip;
-            if c.w <= 0.0 {
-                return;
-            }
-            let iw = 1.0 / c.w;
-            let fx = (c.x * iw * 0.5 + 0.5) * sw;
-            let fy = (0.5 - c.y * iw * 0.5) * sh;
-            x[k] = (fx * SUB as f32).round() as i64;
-            y[k] = (fy * SUB as f32).round() as i64;
-            z[k] = c.z * iw;
-            inv_w[k] = iw;
-        }
-        let area = orient(x[0], y[0], x[1], y[1], x[2], y[2]);
-        if area == 0 {
-            return;
-        }
-        let front = (area < 0) != mirrored;
-        if !front && solid {
-            return;
-        }
-        // Rasterise with positive orientation.
-        let order = if area < 0 { [0usize, 2, 1] } else { [0, 1, 2] };
-        let id = self.buffers.tris.len();
-        let Ok(id32) = u32::try_from(id) else { return };
-        if id32 == EMPTY {
-            return;
-        }
-        let s = 1.0 / SUB as f32;
-        let o = order;
-        let tri = RasterTri {
-            sx: o.map(|k| x[k] as f32 * s),
-            sy: o.map(|k| y[k] as f32 * s),
-            inv_area: 1.0 / (area.abs() as f32 * s * s),
-            inv_w: o.map(|k| inv_w[k]),
-            pos: o.map(|k| v[k].pos),
-            nrm: o.map(|k| v[k].nrm),
-            uv: o.map(|k| v[k].uv),
-            geometry,
-            two_sided: !solid,
-        };
-        self.buffers.tris.push(tri);
-        self.buffers.rasterize(o.map(|k| x[k]), o.map(|k| y[k]), o.map(|k| z[k]), id32);
-    }
-
-    /// Box-filter the samples into the picture, shading each distinct triangle of a pixel once.
+    /// Box-filter the samples into the picture. A pixel covered by one triangle, or by
+    /// triangles of one continuous surface ([`RasterTri::continues`]), is shaded once; a pixel
+    /// on a silhouette is shaded once per surface, at the centroid of that surface's samples,
+    /// weighted by its sample count and mixed with the background.
     fn resolve(&self, img: &mut RgbImage) {
         let n = self.options.supersample as usize;
         let nn = n * n;
         let sw = self.buffers.sw;
         let bg = self.options.background.clamp(Vec3::ZERO, Vec3::ONE);
+        let bg_px = [quantise(bg.x), quantise(bg.y), quantise(bg.z)];
         let width = self.options.width as usize;
-        let mut ids = [EMPTY; (MAX_SUPERSAMPLE * MAX_SUPERSAMPLE) as usize];
-        let mut done = [false; (MAX_SUPERSAMPLE * MAX_SUPERSAMPLE) as usize];
+        let half = n as f32 * 0.5;
+        let mut ids = [EMPTY; MAX_PIXEL_SAMPLES];
         for (py, row) in img.chunks_exact_mut(width * 3).enumerate() {
+            // Pixels this row's samples may cover; the rest is background.
+            let (mut lo, mut hi) = (width, 0usize);
+            for sy in py * n..py * n + n {
+                if let (Some(&a), Some(&b)) = (self.buffers.span_lo.get(sy), self.buffers.span_hi.get(sy)) {
+                    if a < b {
+                        lo = lo.min(a as usize / n);
+                        hi = hi.max((b as usize).div_ceil(n));
+                    }
+                }
+            }
+            let hi = hi.min(width);
+            let lo = lo.min(hi);
             for (px, out) in row.chunks_exact_mut(3).enumerate() {
+                if px < lo || px >= hi {
+                    out.copy_from_slice(&bg_px);
+                    continue;
+                }
                 for sy in 0..n {
                     let base = (py * n + sy) * sw + px * n;
-                    for sx in 0..n {
-                        ids[sy * n + sx] = self.buffers.ids.get(base + sx).copied().unwrap_or(EMPTY);
+                    let dst = &mut ids[sy * n..sy * n + n];
+                    match self.buffers.ids.get(base..base + n) {
+                        Some(src) => dst.copy_from_slice(src),
+                        None => dst.fill(EMPTY),
                     }
                 }
                 let first = ids[0];
                 let colour = if ids[1..nn].iter().all(|&i| i == first) {
                     if first == EMPTY {
-                        bg
-                    } else {
-                        let c = (px * n) as f32 + n as f32 * 0.5;
-                        let r = (py * n) as f32 + n as f32 * 0.5;
-                        self.shade_id(first, c, r)
+                        out.copy_from_slice(&bg_px);
+                        continue;
                     }
+                    self.shade_id(first, (px * n) as f32 + half, (py * n) as f32 + half)
                 } else {
-                    done[..nn].fill(false);
-                    let mut acc = Vec3::ZERO;
-                    for k in 0..nn {
-                        if done[k] {
-                            continue;
-                        }
-                        let id = ids[k];
-                        let (mut count, mut cx, mut cy) = (0u32, 0f32, 0f32);
-                        for j in k..nn {
-                            if ids[j] == id {
-                                done[j] = true;
-                                count += 1;
-                                cx += (px * n + j % n) as f32 + 0.5;
-                                cy += (py * n + j / n) as f32 + 0.5;
-                            }
-                        }
-                        let c = if id == EMPTY { bg } else { self.shade_id(id, cx / count as f32, cy / count as f32) };
-                        acc += c * count as f32;
-                    }
-                    acc / nn as f32
+                    self.resolve_mixed(&ids[..nn], n, (px * n) as f32, (py * n) as f32, bg)
                 };
-                let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-                out[0] = q(colour.x);
-                out[1] = q(colour.y);
-                out[2] = q(colour.z);
+                out[0] = quantise(colour.x);
+                out[1] = quantise(colour.y);
+                out[2] = quantise(colour.z);
             }
         }
+    }
+
+    /// The colour of a pixel whose samples (`ids`, row-major, `n` per row; the pixel's corner
+    /// at sample position `x0`, `y0`) hold more than one triangle or the background.
+    fn resolve_mixed(&self, ids: &[u32], n: usize, x0: f32, y0: f32, bg: Vec3) -> Vec3 {
+        // Distinct ids with their sample counts and sample-centre sums.
+        let mut id = [EMPTY; MAX_PIXEL_SAMPLES];
+        let mut count = [0u32; MAX_PIXEL_SAMPLES];
+        let mut sum = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
+        let mut k = 0;
+        for (j, &s) in ids.iter().enumerate().take(MAX_PIXEL_SAMPLES) {
+            let slot = match id[..k].iter().position(|&t| t == s) {
+                Some(slot) => slot,
+                None => {
+                    id[k] = s;
+                    k += 1;
+                    k - 1
+                }
+            };
+            count[slot] += 1;
+            sum[slot].0 += (j % n) as f32 + 0.5;
+            sum[slot].1 += (j / n) as f32 + 0.5;
+        }
+        // Largest first, so a surface is shaded with the triangle covering most of it.
+        let mut order = [0usize; MAX_PIXEL_SAMPLES];
+        for (i, o) in order.iter_mut().enumerate().take(k) {
+            *o = i;
+        }
+        order[..k].sort_by(|&a, &b| count[b].cmp(&count[a]));
+        // Group the triangles into continuous surfaces; each group keeps its leader's index.
+        let mut leader = [usize::MAX; MAX_PIXEL_SAMPLES];
+        let mut total = [0u32; MAX_PIXEL_SAMPLES];
+        let mut centre = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
+        let mut acc = Vec3::ZERO;
+        for (rank, &a) in order[..k].iter().enumerate() {
+            if id[a] == EMPTY {
+                acc += bg * count[a] as f32;
+                continue;
+            }
+            let tri_a = self.buffers.tris.get(id[a] as usize);
+            let joined = order[..rank].iter().copied().find(|&b| {
+                id[b] != EMPTY
+                    && match (tri_a, self.buffers.tris.get(id[b] as usize)) {
+                        (Some(ta), Some(tb)) => ta.continues(tb),
+                        _ => false,
+                    }
+            });
+            let l = joined.map_or(a, |b| leader[b]);
+            leader[a] = l;
+            total[l] += count[a];
+            centre[l].0 += sum[a].0;
+            centre[l].1 += sum[a].1;
+        }
+        for &a in &order[..k] {
+            if leader[a] == a && total[a] > 0 {
+                let c = total[a] as f32;
+                acc += self.shade_id(id[a], x0 + centre[a].0 / c, y0 + centre[a].1 / c) * c;
+            }
+        }
+        acc / ids.len().max(1) as f32
     }
 
     fn shade_id(&self, id: u32, x: f32, y: f32) -> Vec3 {
@@ -620,28 +840,34 @@ impl Renderer {
         }
     }
 
-    /// VRML97 lighting at sample-space point (x, y) of a triangle.
+    /// VRML97 lighting at sample-space point (x, y) of a triangle (perspective-correct
+    /// attributes; the point may lie a little outside the triangle, see [`Self::resolve`]).
     fn shade(&self, t: &RasterTri, x: f32, y: f32) -> Vec3 {
-        let l1 = orient_f(t.sx[2], t.sy[2], t.sx[0], t.sy[0], x, y) * t.inv_area;
-        let l2 = orient_f(t.sx[0], t.sy[0], t.sx[1], t.sy[1], x, y) * t.inv_area;
-        let l0 = 1.0 - l1 - l2;
-        let q = [l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]];
+        let (dx, dy) = (x - t.x0, y - t.y0);
+        let l1 = t.l1[0] * dx + t.l1[1] * dy;
+        let l2 = t.l2[0] * dx + t.l2[1] * dy;
+        let q = [(1.0 - l1 - l2) * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]];
         let s = q[0] + q[1] + q[2];
-        let b = if s.abs() > 0.0 { [q[0] / s, q[1] / s, q[2] / s] } else { [1.0 / 3.0; 3] };
-        let p = t.pos[0] * b[0] + t.pos[1] * b[1] + t.pos[2] * b[2];
-        let mut nrm = (t.nrm[0] * b[0] + t.nrm[1] * b[1] + t.nrm[2] * b[2]).try_normalize().unwrap_or(Vec3::Z);
+        let b = if s > 0.0 && s.is_finite() {
+            let r = 1.0 / s;
+            [q[0] * r, q[1] * r, q[2] * r]
+        } else {
+            [1.0 / 3.0; 3]
+        };
+        let [c0, c1, c2] = &t.corners;
+        let p = c0.pos * b[0] + c1.pos * b[1] + c2.pos * b[2];
+        let mut nrm = (c0.nrm * b[0] + c1.nrm * b[1] + c2.nrm * b[2]).try_normalize().unwrap_or(Vec3::Z);
         let v = (self.camera.eye - p).try_normalize().unwrap_or(Vec3::Z);
-        if t.two_sided && nrm.dot(v) < 0.0 {
+        if t.meta.two_sided && nrm.dot(v) < 0.0 {
             nrm = -nrm;
         }
-        let Some(m) = self.materials.get(t.geometry as usize) else { return Vec3::ZERO };
-        let diffuse = match self.textures.get(t.geometry as usize) {
-            Some(Some(tex)) => tex.sample(t.uv[0] * b[0] + t.uv[1] * b[1] + t.uv[2] * b[2]),
+        let Some(m) = self.materials.get(t.meta.geometry as usize) else { return Vec3::ZERO };
+        let diffuse = match self.textures.get(t.meta.geometry as usize) {
+            Some(Some(tex)) => tex.sample(c0.uv * b[0] + c1.uv * b[1] + c2.uv * b[2]),
             _ => m.diffuse,
         };
-        let mut c = m.emissive;
+        let mut c = m.emissive + self.ambient_light * diffuse * m.ambient;
         for light in &self.lights {
-            c += light.ambient * diffuse * m.ambient;
             let ndl = nrm.dot(light.l);
             if ndl > 0.0 {
                 c += light.diffuse * diffuse * ndl;
@@ -656,6 +882,17 @@ impl Renderer {
         }
         c
     }
+}
+
+/// 0..1 to 0..255, rounded.
+#[inline]
+fn quantise(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+/// Project the three corners of a clipped piece (None when one is not in front of the eye).
+fn project_all(v: &[ClipVert; 3], sw: f32, sh: f32) -> Option<[ScreenVert; 3]> {
+    Some([project(v[0].clip, sw, sh)?, project(v[1].clip, sw, sh)?, project(v[2].clip, sw, sh)?])
 }
 
 /// Clip a triangle against the near plane and the guard band. Returns the vertex count.
