@@ -214,6 +214,11 @@ fn outcode(c: Vec4) -> u8 {
 const NO_VERTEX: u32 = u32::MAX;
 /// Marks a vertex inside every plane whose perspective division failed (w = 0).
 const CODE_UNPROJECTABLE: u8 = 0x80;
+/// Side of the square sample tiles of the coarse depth test (samples).
+const TILE: usize = 8;
+/// Specular terms below this (0..1 colour units, a quarter of an 8-bit step) are skipped:
+/// see [`Renderer::set_camera`].
+const SPECULAR_EPSILON: f32 = 1.0 / 1024.0;
 /// Most samples per pixel.
 const MAX_PIXEL_SAMPLES: usize = (MAX_SUPERSAMPLE * MAX_SUPERSAMPLE) as usize;
 
@@ -331,6 +336,10 @@ struct Buffers {
     span_lo: Vec<u32>,
     span_hi: Vec<u32>,
     tris: Vec<RasterTri>,
+    /// Farthest depth of each `TILE` x `TILE` tile (infinite where a sample is empty), as
+    /// of the last [`Buffers::build_tile_max`].
+    tile_max: Vec<f32>,
+    tiles_w: usize,
 }
 
 impl Buffers {
@@ -363,6 +372,69 @@ impl Buffers {
             }
         }
         self.tris.clear();
+    }
+
+    /// Compute every tile's farthest depth from the buffer as it is now.
+    fn build_tile_max(&mut self) {
+        let (sw, sh) = (self.sw, self.sh);
+        let (tw, th) = (sw.div_ceil(TILE), sh.div_ceil(TILE));
+        self.tiles_w = tw;
+        self.tile_max.clear();
+        self.tile_max.resize(tw * th, f32::INFINITY);
+        for ty in 0..th {
+            let rows = ty * TILE..((ty + 1) * TILE).min(sh);
+            // Columns covered by every row of the tile row: outside them some sample is empty.
+            let (mut lo, mut hi) = (0usize, sw);
+            for r in rows.clone() {
+                let (a, b) =
+                    (self.span_lo.get(r).copied().unwrap_or(u32::MAX), self.span_hi.get(r).copied().unwrap_or(0));
+                lo = lo.max(a as usize);
+                hi = hi.min(b as usize);
+            }
+            if lo >= hi {
+                continue;
+            }
+            for tx in lo / TILE..hi.min(sw).div_ceil(TILE) {
+                let cols = tx * TILE..((tx + 1) * TILE).min(sw);
+                if cols.start < lo || cols.end > hi {
+                    continue;
+                }
+                let mut far = f32::NEG_INFINITY;
+                for r in rows.clone() {
+                    if let Some(d) = self.depth.get(r * sw + cols.start..r * sw + cols.end) {
+                        far = d.iter().fold(far, |m, &v| if v > m { v } else { m });
+                    }
+                }
+                if let Some(t) = self.tile_max.get_mut(ty * tw + tx) {
+                    *t = far;
+                }
+            }
+        }
+    }
+
+    /// Whether a triangle lies behind every sample of every tile its bounding box touches
+    /// (so rasterising it could not change a sample). Exact: depth is affine over the
+    /// triangle, so no sample of it is nearer than its nearest corner.
+    fn occluded(&self, s: &[ScreenVert; 3]) -> bool {
+        let near = s[0].z.min(s[1].z).min(s[2].z);
+        if !near.is_finite() || self.tiles_w == 0 {
+            return false;
+        }
+        let half = SUB / 2;
+        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
+        let last = |hi: i64| (hi - half).div_euclid(SUB);
+        let x0 = first(s[0].x.min(s[1].x).min(s[2].x)).max(0);
+        let x1 = last(s[0].x.max(s[1].x).max(s[2].x)).min(self.sw as i64 - 1);
+        let y0 = first(s[0].y.min(s[1].y).min(s[2].y)).max(0);
+        let y1 = last(s[0].y.max(s[1].y).max(s[2].y)).min(self.sh as i64 - 1);
+        if x0 > x1 || y0 > y1 {
+            return true;
+        }
+        let t = TILE as i64;
+        (y0 / t..=y1 / t).all(|ty| {
+            (x0 / t..=x1 / t)
+                .all(|tx| self.tile_max.get(ty as usize * self.tiles_w + tx as usize).is_some_and(|&far| far < near))
+        })
     }
 
     /// Record a triangle (snapped corners, signed doubled area `area`, nonzero) and
@@ -492,8 +564,22 @@ pub struct Renderer {
     lights: Vec<WorldLight>,
     /// Sum of the lights' ambient colours.
     ambient_light: Vec3,
+    /// Per material and light (`material * lights + light`): the N·H below which the
+    /// specular term is under [`SPECULAR_EPSILON`].
+    specular_cutoff: Vec<f32>,
     buffers: Buffers,
     scratch: VertexScratch,
+    /// Back faces of two-sided meshes, drawn after every front face (see `render_into`).
+    deferred: Vec<Deferred>,
+}
+
+/// A back-facing, unclipped triangle of a two-sided mesh waiting for the second pass.
+#[derive(Clone, Copy, Debug)]
+struct Deferred {
+    screen: [ScreenVert; 3],
+    area: i64,
+    mesh: u32,
+    triangle: u32,
 }
 
 /// Per-vertex work of one mesh, reused between meshes and frames.
@@ -551,8 +637,10 @@ impl Renderer {
             mirrored,
             lights: Vec::new(),
             ambient_light: Vec3::ZERO,
+            specular_cutoff: Vec::new(),
             buffers: Buffers::default(),
             scratch: VertexScratch::default(),
+            deferred: Vec::new(),
         };
         r.set_camera(camera);
         Ok(r)
@@ -582,6 +670,22 @@ impl Renderer {
             })
             .collect();
         self.ambient_light = self.lights.iter().map(|l| l.ambient).sum();
+        // (N·H)^e · s < ε  <=>  N·H < (ε / s)^(1/e), s the largest channel of the light's
+        // diffuse colour times the material's specular colour.
+        self.specular_cutoff = self
+            .materials
+            .iter()
+            .flat_map(|m| {
+                self.lights.iter().map(move |l| {
+                    let s = (l.diffuse * m.specular).max_element();
+                    if s > SPECULAR_EPSILON {
+                        (SPECULAR_EPSILON / s).powf(1.0 / m.exponent)
+                    } else {
+                        f32::INFINITY
+                    }
+                })
+            })
+            .collect();
     }
 
     /// The camera in use.
@@ -617,8 +721,33 @@ impl Renderer {
         }
         let n = self.options.supersample as usize;
         self.buffers.reset(w as usize * n, h as usize * n);
+        self.deferred.clear();
         for (index, mesh) in pose.meshes.iter().enumerate() {
             self.draw_mesh(index, mesh);
+        }
+        // Back faces of two-sided meshes are mostly hidden behind front faces (the inside of
+        // a head, the far side of an eyeball): after the front faces, a coarse per-tile depth
+        // test rejects those that cannot change a sample. The z-buffer makes the drawing
+        // order irrelevant (up to exact depth ties).
+        if !self.deferred.is_empty() {
+            self.buffers.build_tile_max();
+            let deferred = std::mem::take(&mut self.deferred);
+            for d in &deferred {
+                if self.buffers.occluded(&d.screen) {
+                    continue;
+                }
+                let Some(mesh) = pose.meshes.get(d.mesh as usize) else { continue };
+                let Some(info) = self.geometries.get(mesh.geometry) else { continue };
+                let Some(tri) = info.triangles.get(d.triangle as usize) else { continue };
+                let has_texture = self.textures.get(mesh.geometry).is_some_and(|t| t.is_some());
+                let uvs = info.corner_uvs.as_ref().filter(|_| has_texture);
+                let corner_uv = uvs.and_then(|u| u.get(d.triangle as usize)).copied().unwrap_or([Vec2::ZERO; 3]);
+                let corners = [0, 1, 2].map(|k| mesh_corner(mesh, tri[k], corner_uv[k]));
+                let meta =
+                    TriMeta { geometry: mesh.geometry as u32, mesh: d.mesh, source: d.triangle, two_sided: true };
+                self.buffers.push_triangle(d.screen, d.area, corners, meta);
+            }
+            self.deferred = deferred;
         }
         self.resolve(img);
     }
@@ -660,12 +789,6 @@ impl Renderer {
             source: t as u32,
             two_sided: !info.solid,
         };
-        let corner = |i: usize, uv: Vec2, vert: u32| Corner {
-            pos: mesh.positions.get(i).copied().unwrap_or(Vec3::ZERO),
-            nrm: mesh.normals.get(i).copied().filter(|n| n.is_finite()).unwrap_or(Vec3::Z),
-            uv,
-            vert,
-        };
         for (t, tri) in info.triangles.iter().enumerate() {
             let idx = tri.map(|i| i as usize);
             let (Some(&k0), Some(&k1), Some(&k2)) =
@@ -685,10 +808,17 @@ impl Renderer {
                     continue;
                 };
                 let area = orient(s0.x, s0.y, s1.x, s1.y, s2.x, s2.y);
-                if area == 0 || (!((area < 0) != mirrored) && info.solid) {
+                if area == 0 {
                     continue;
                 }
-                let corners = [0, 1, 2].map(|k| corner(idx[k], corner_uv[k], tri[k]));
+                if (area < 0) == mirrored {
+                    // Back face: culled, or drawn in the second pass.
+                    if !info.solid {
+                        self.deferred.push(Deferred { screen: [s0, s1, s2], area, mesh: mesh_id, triangle: t as u32 });
+                    }
+                    continue;
+                }
+                let corners = [0, 1, 2].map(|k| mesh_corner(mesh, tri[k], corner_uv[k]));
                 self.buffers.push_triangle([s0, s1, s2], area, corners, meta_of(t));
             } else {
                 let (Some(&c0), Some(&c1), Some(&c2)) =
@@ -698,7 +828,7 @@ impl Renderer {
                 };
                 let clip = [c0, c1, c2];
                 let verts = [0, 1, 2].map(|k| {
-                    let c = corner(idx[k], corner_uv[k], NO_VERTEX);
+                    let c = mesh_corner(mesh, tri[k], corner_uv[k]);
                     ClipVert { clip: clip[k], pos: c.pos, nrm: c.nrm, uv: c.uv }
                 });
                 let mut poly = [ClipVert::default(); MAX_CLIP_VERTS];
@@ -856,8 +986,8 @@ impl Renderer {
         };
         let [c0, c1, c2] = &t.corners;
         let p = c0.pos * b[0] + c1.pos * b[1] + c2.pos * b[2];
-        let mut nrm = (c0.nrm * b[0] + c1.nrm * b[1] + c2.nrm * b[2]).try_normalize().unwrap_or(Vec3::Z);
-        let v = (self.camera.eye - p).try_normalize().unwrap_or(Vec3::Z);
+        let mut nrm = normalize_or(c0.nrm * b[0] + c1.nrm * b[1] + c2.nrm * b[2], Vec3::Z);
+        let v = normalize_or(self.camera.eye - p, Vec3::Z);
         if t.meta.two_sided && nrm.dot(v) < 0.0 {
             nrm = -nrm;
         }
@@ -867,20 +997,45 @@ impl Renderer {
             _ => m.diffuse,
         };
         let mut c = m.emissive + self.ambient_light * diffuse * m.ambient;
-        for light in &self.lights {
+        let cutoffs = self.specular_cutoff.get(t.meta.geometry as usize * self.lights.len()..).unwrap_or(&[]);
+        for (k, light) in self.lights.iter().enumerate() {
             let ndl = nrm.dot(light.l);
             if ndl > 0.0 {
                 c += light.diffuse * diffuse * ndl;
                 if m.has_specular {
-                    let h = (light.l + v).try_normalize().unwrap_or(nrm);
+                    let h = normalize_or(light.l + v, nrm);
                     let ndh = nrm.dot(h);
-                    if ndh > 0.0 {
+                    // Skipped where it would not reach a quarter of an 8-bit step.
+                    if ndh > 0.0 && ndh >= cutoffs.get(k).copied().unwrap_or(0.0) {
                         c += light.diffuse * m.specular * ndh.powf(m.exponent);
                     }
                 }
             }
         }
         c
+    }
+}
+
+/// Corner `vert` of a posed mesh (missing or non-finite data replaced).
+#[inline]
+fn mesh_corner(mesh: &crate::face::PosedMesh, vert: u32, uv: Vec2) -> Corner {
+    let i = vert as usize;
+    Corner {
+        pos: mesh.positions.get(i).copied().unwrap_or(Vec3::ZERO),
+        nrm: mesh.normals.get(i).copied().filter(|n| n.is_finite()).unwrap_or(Vec3::Z),
+        uv,
+        vert,
+    }
+}
+
+/// `v / |v|`, or `fallback` for a zero or non-finite vector.
+#[inline]
+fn normalize_or(v: Vec3, fallback: Vec3) -> Vec3 {
+    let l2 = v.dot(v);
+    if l2 > 0.0 && l2.is_finite() {
+        v * (1.0 / l2.sqrt())
+    } else {
+        fallback
     }
 }
 
@@ -1020,6 +1175,67 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn tile_occlusion_never_rejects_a_triangle_that_would_change_a_sample() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = |m: i64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % m as u64) as i64
+        };
+        let (w, h) = (37usize, 29usize);
+        let mut rejected = 0;
+        for round in 0..40 {
+            let mut b = Buffers::default();
+            b.reset(w, h);
+            // An occluder layer of random triangles at random depths.
+            for k in 0..12 {
+                let v = |r: &mut dyn FnMut(i64) -> i64| (r(w as i64 * SUB), r(h as i64 * SUB));
+                let (p0, p1, p2) = (v(&mut rnd), v(&mut rnd), v(&mut rnd));
+                let (mut x, mut y) = ([p0.0, p1.0, p2.0], [p0.1, p1.1, p2.1]);
+                if orient(x[0], y[0], x[1], y[1], x[2], y[2]) < 0 {
+                    x.swap(1, 2);
+                    y.swap(1, 2);
+                }
+                let z = [0, 1, 2].map(|_| rnd(1000) as f32 / 1000.0);
+                b.rasterize(x, y, z, k);
+            }
+            b.build_tile_max();
+            for k in 0..30 {
+                let c = (rnd(w as i64 * SUB), rnd(h as i64 * SUB));
+                let r = 1 + rnd(12 * SUB);
+                let mut x = [c.0, c.0 + r, c.0 - rnd(r + 1)];
+                let mut y = [c.1, c.1 + rnd(r + 1), c.1 + r];
+                if orient(x[0], y[0], x[1], y[1], x[2], y[2]) < 0 {
+                    x.swap(1, 2);
+                    y.swap(1, 2);
+                }
+                let z = [0, 1, 2].map(|_| 0.5 + rnd(500) as f32 / 1000.0);
+                let s = [0, 1, 2].map(|i| ScreenVert { x: x[i], y: y[i], z: z[i], inv_w: 1.0 });
+                if b.occluded(&s) {
+                    rejected += 1;
+                    let before = b.ids.clone();
+                    b.rasterize(x, y, z, 1000 + round * 100 + k);
+                    assert_eq!(before, b.ids, "an occluded triangle changed a sample");
+                }
+            }
+        }
+        assert!(rejected > 0, "the test never exercised a rejection");
+    }
+
+    #[test]
+    fn clearing_only_touched_spans_restores_an_empty_buffer() {
+        let mut b = Buffers::default();
+        b.reset(20, 10);
+        b.rasterize([2 * SUB, 15 * SUB, 4 * SUB], [SUB, 3 * SUB, 9 * SUB], [0.5; 3], 0);
+        assert!(b.ids.iter().any(|&i| i == 0));
+        b.reset(20, 10);
+        assert!(b.ids.iter().all(|&i| i == EMPTY));
+        assert!(b.depth.iter().all(|&d| d == f32::INFINITY));
+        assert!(b.span_lo.iter().zip(&b.span_hi).all(|(lo, hi)| lo >= hi));
     }
 
     #[test]
