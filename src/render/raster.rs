@@ -873,11 +873,12 @@ impl Renderer {
             }
             let hi = hi.min(width);
             let lo = lo.min(hi);
-            for (px, out) in row.chunks_exact_mut(3).enumerate() {
-                if px < lo || px >= hi {
-                    out.copy_from_slice(&bg_px);
-                    continue;
-                }
+            let (left, rest) = row.split_at_mut(lo * 3);
+            let (middle, right) = rest.split_at_mut((hi - lo) * 3);
+            for out in left.chunks_exact_mut(3).chain(right.chunks_exact_mut(3)) {
+                out.copy_from_slice(&bg_px);
+            }
+            for (px, out) in (lo..hi).zip(middle.chunks_exact_mut(3)) {
                 for sy in 0..n {
                     let base = (py * n + sy) * sw + px * n;
                     let dst = &mut ids[sy * n..sy * n + n];
