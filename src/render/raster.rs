@@ -237,7 +237,8 @@ struct ScreenVert {
 /// whichever triangle uses it.
 #[inline]
 fn project(c: Vec4, sw: f32, sh: f32) -> Option<ScreenVert> {
-    if !(c.w > 0.0) {
+    // Also rejects NaN.
+    if c.w.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let iw = 1.0 / c.w;
@@ -837,7 +838,7 @@ impl Renderer {
                     let piece = [poly[0], poly[k], poly[k + 1]];
                     let Some(s) = project_all(&piece, sw, sh) else { continue };
                     let area = orient(s[0].x, s[0].y, s[1].x, s[1].y, s[2].x, s[2].y);
-                    if area == 0 || (!((area < 0) != mirrored) && info.solid) {
+                    if area == 0 || ((area < 0) == mirrored && info.solid) {
                         continue;
                     }
                     let corners = piece.map(|v| Corner { pos: v.pos, nrm: v.nrm, uv: v.uv, vert: NO_VERTEX });
