@@ -339,14 +339,19 @@ fn fap_bap_epf_files_of_1_gb_are_refused_by_size() {
         assert!(e.is_limit(), "{e}");
         let s = e.to_string();
         assert!(s.contains("1073741824 bytes") && s.contains("--max-param-bytes"), "{s}");
-        // Raised, the same file is read (and then refused by its content: NUL bytes).
-        let opts = ReadOptions {
-            limits: ReadLimits { max_file_bytes: 2 * GB as u64, max_line_bytes: 1 << 10, ..ReadLimits::BUILT_IN },
-            ..Default::default()
-        };
-        if name == "big.fap" {
-            let e = fba::fap::file::read_fap_file_with(&path, &opts).unwrap_err();
-            assert!(!matches!(e, ParamFileError::TooLarge { .. }), "{e}");
-        }
     }
+    // A raised cap is honoured (checked on a 4 MiB file: reading 1 GB of a sparse file into
+    // memory would only cost the test time). The file is then refused by its content.
+    let path = dir.path().join("four-mib.fap");
+    std::fs::File::create(&path).unwrap().set_len(4 << 20).unwrap();
+    let small =
+        ReadOptions { limits: ReadLimits { max_file_bytes: 1 << 20, ..ReadLimits::BUILT_IN }, ..Default::default() };
+    let e = fba::fap::file::read_fap_file_with(&path, &small).unwrap_err();
+    assert!(matches!(e, ParamFileError::TooLarge { .. }), "{e}");
+    let raised = ReadOptions {
+        limits: ReadLimits { max_file_bytes: 8 << 20, max_line_bytes: 1 << 10, ..ReadLimits::BUILT_IN },
+        ..Default::default()
+    };
+    let e = fba::fap::file::read_fap_file_with(&path, &raised).unwrap_err();
+    assert!(!matches!(e, ParamFileError::TooLarge { .. }), "{e}");
 }
