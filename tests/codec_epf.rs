@@ -266,3 +266,38 @@ fn a_masked_bap_without_any_range_is_refused() {
     let err = encode_epf(&epf, None, Some(&body), &EncoderSettings::default()).unwrap_err().to_string();
     assert!(err.contains("no BIX/BIN/BPX/BPN range") && err.contains("line 1"), "{err}");
 }
+
+#[test]
+fn the_cli_takes_an_epf() {
+    let seq = anger();
+    let tmp = tempfile::tempdir().unwrap();
+    let epf = tmp.path().join("run.epf");
+    std::fs::write(&epf, epf_for(&seq, 2, 10)).unwrap();
+    let out = tmp.path().join("out.fba");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
+        .arg("encode")
+        .arg(dir().join("fap/anger.fap"))
+        .arg("--epf")
+        .arg(&epf)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(&out).unwrap() == std::fs::read(dir().join("anger_q2_ip10.fba")).unwrap());
+    // A broken EPF names the file and the line, and writes nothing.
+    std::fs::write(&epf, "FBM 1\nFFR 0\nISI 1\nFQU 99\n").unwrap();
+    std::fs::remove_file(&out).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
+        .arg("encode")
+        .arg(dir().join("fap/anger.fap"))
+        .arg("--epf")
+        .arg(&epf)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("run.epf") && err.contains('4'), "{err}");
+    assert!(!out.exists());
+}
