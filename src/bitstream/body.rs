@@ -7,7 +7,7 @@ use super::bits::BitWriter;
 use super::encode::{symbol_check, Schedule};
 use super::error::EncodeError;
 use super::model::{AdaptiveModel, Uniform};
-use super::quant::{self, MAX_RANGE_CODE};
+use super::quant;
 use super::settings::{EncoderSettings, MaskTypeChoice, RangeChoice};
 use super::state::BodyState;
 use super::syntax::{BapRangeBlock, BodyIntraHeader, GroupMask, MaskType, PREDICTIVE_CODING_TYPE};
@@ -135,24 +135,13 @@ pub(crate) fn choose_ranges(
         for i in (0..NUM_BAPS).filter(|&i| plan[k].rec.mask[i]) {
             for b in 0..4 {
                 let (mag, j) = need[i][b];
-                let tight = quant::code_for_levels(mag, scaler);
                 let (choice, widen) = match given.and_then(|g| g.get(i)) {
                     Some(g) => (RangeChoice::Fixed(g[b]), false),
                     None => (settings.ranges, settings.auto_widen),
                 };
-                let code = match (choice, tight) {
-                    (RangeChoice::Fixed(c), Some(t)) if t <= c => Some(c),
-                    (RangeChoice::Fixed(_), Some(t)) if widen => Some(t),
-                    (RangeChoice::Tightest, Some(t)) => Some(t),
-                    _ => None,
-                };
-                codes[i][b] = match code {
-                    Some(c) => c,
-                    None => {
-                        let c = match choice {
-                            RangeChoice::Fixed(c) if !widen => c,
-                            _ => MAX_RANGE_CODE,
-                        };
+                match quant::choose_code(choice, widen, mag, scaler) {
+                    Ok(c) => codes[i][b] = c,
+                    Err(c) => {
                         let lim = quant::range_limit(c, scaler);
                         let p = &plan[j];
                         let prev = if p.intra { 0 } else { plan[j - 1].rec.values[i] };

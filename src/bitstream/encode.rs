@@ -674,24 +674,13 @@ fn choose_ranges_scheduled(
                     continue;
                 }
                 let (mag, j) = need[b][i];
-                let tight = quant::code_for_levels(mag, scaler);
                 let (choice, widen) = match given {
                     Some(g) => (RangeChoice::Fixed(g[b][i]), false),
                     None => (settings.ranges, settings.auto_widen),
                 };
-                let code = match (choice, tight) {
-                    (RangeChoice::Fixed(c), Some(t)) if t <= c => Some(c),
-                    (RangeChoice::Fixed(_), Some(t)) if widen => Some(t),
-                    (RangeChoice::Tightest, Some(t)) => Some(t),
-                    _ => None,
-                };
-                match code {
-                    Some(c) => codes[b][i] = c,
-                    None => {
-                        let c = match choice {
-                            RangeChoice::Fixed(c) if !widen => c,
-                            _ => MAX_RANGE_CODE,
-                        };
+                match quant::choose_code(choice, widen, mag, scaler) {
+                    Ok(c) => codes[b][i] = c,
+                    Err(c) => {
                         let lim = quant::range_limit(c, scaler);
                         let f = &seq.frames[j];
                         let p = &plan[j];

@@ -56,6 +56,20 @@ pub fn code_for_levels(level_magnitude: i32, scaler: i32) -> Option<u8> {
     (0..=MAX_RANGE_CODE).find(|&c| range_limit(c, scaler) >= level_magnitude)
 }
 
+/// The range code to signal for a parameter whose extreme level has magnitude `mag` under
+/// `choice` (`widen`: a fixed code may grow to the tightest that fits): `Ok(code)`, or
+/// `Err(code)` with the code whose limit the level exceeds (31 when nothing fits).
+pub(crate) fn choose_code(choice: super::settings::RangeChoice, widen: bool, mag: i32, scaler: i32) -> Result<u8, u8> {
+    use super::settings::RangeChoice;
+    match (choice, code_for_levels(mag, scaler)) {
+        (RangeChoice::Fixed(c), Some(t)) if t <= c => Ok(c),
+        (RangeChoice::Fixed(_), Some(t)) if widen => Ok(t),
+        (RangeChoice::Tightest, Some(t)) => Ok(t),
+        (RangeChoice::Fixed(c), _) if !widen => Err(c),
+        _ => Err(MAX_RANGE_CODE),
+    }
+}
+
 /// The visage encoder's code for a range value in QP units (§4.2): `ceil(|v| / 60)`.
 pub fn code_for_value(value: i32) -> i32 {
     (value.unsigned_abs() as i32 + RANGE_DELTA - 1) / RANGE_DELTA
