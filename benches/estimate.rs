@@ -1,4 +1,4 @@
-//! One 640x480 photo end to end (detect, 2 mesh passes, 2 irises, FAPs against the canonical
+//! One 640x480 photo end to end (detect, 2 mesh passes (the default), 2 irises, FAPs against the canonical
 //! neutral), and each stage alone. `cargo bench --bench estimate`.
 //!
 //! Every figure is the CPU time of the calling thread (`CLOCK_THREAD_CPUTIME_ID`): the project
@@ -61,6 +61,13 @@ fn bench(c: &mut Criterion) {
             frame_faps(0, &n, &lp.points, &opts).expect("faps")
         });
     }
+    let est2 = Estimator::new(EstimatorOptions { mesh_passes: 1, ..EstimatorOptions::default() }).expect("models");
+    cpu(c, "estimate_640x480_mesh_1pass_cpu", || {
+        let loc = est2.locate(&img, None).expect("face");
+        let lp = photo_points(&est2, "bench", &img, &loc);
+        let n = lp.canonical_neutral.expect("canonical fit");
+        frame_faps(0, &n, &lp.points, &opts).expect("faps")
+    });
     let est = Estimator::new(EstimatorOptions { iris: false, mesh_passes: 1, ..EstimatorOptions::default() })
         .expect("models");
     cpu(c, "estimate_640x480_mesh_1pass_no_iris_cpu", || est.locate(&img, None).expect("face"));

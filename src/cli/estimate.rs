@@ -64,6 +64,10 @@ pub struct EstimateArgs {
     /// Skip the iris model (pupils from the eye contour; no eyeball FAPs).
     #[arg(long)]
     pub no_iris: bool,
+    /// Face Mesh passes: 1 (default) or 2 (MediaPipe's second pass on the first pass's box;
+    /// measured no more accurate, BENCHMARKS.md "Estimation").
+    #[arg(long, default_value_t = crate::estimate::mesh::DEFAULT_MESH_PASSES, value_parser = super::parse_mesh_passes)]
+    pub mesh_passes: usize,
     /// Frame rate of the output.
     #[arg(long, default_value_t = 25.0)]
     pub fps: f64,
@@ -112,8 +116,13 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         return Err("nothing to write: give -o OUT.fap|OUT.fba, --json or --overlay".into());
     }
     let models = a.models.as_deref().map(ModelPaths::in_dir).unwrap_or_default();
-    let est =
-        Estimator::new(EstimatorOptions { method: a.method, iris: !a.no_iris, models, ..EstimatorOptions::default() })?;
+    let est = Estimator::new(EstimatorOptions {
+        method: a.method,
+        iris: !a.no_iris,
+        mesh_passes: a.mesh_passes,
+        models,
+        ..EstimatorOptions::default()
+    })?;
     let opts = SequenceOptions {
         registration: a.register,
         faps: FapOptions {

@@ -20,7 +20,7 @@ pub struct EvalLandmarksArgs {
     #[arg(long)]
     pub no_iris: bool,
     /// Face Mesh passes.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = crate::estimate::mesh::DEFAULT_MESH_PASSES, value_parser = super::parse_mesh_passes)]
     pub passes: usize,
     /// Print every face.
     #[arg(long)]

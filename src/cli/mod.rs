@@ -126,3 +126,12 @@ pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
         Command::Deform(a) => deform::run(&a).map(|()| ExitCode::SUCCESS),
     }
 }
+
+/// `--mesh-passes`: 1 to 4 Face Mesh passes (each re-runs the network on the previous box).
+fn parse_mesh_passes(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n @ 1..=4) => Ok(n),
+        Ok(n) => Err(format!("{n} passes: give 1 to 4")),
+        Err(e) => Err(format!("not a pass count: {e}")),
+    }
+}

@@ -41,6 +41,15 @@ impl MeshLandmarks {
     }
 }
 
+/// Face Mesh passes by default: two, MediaPipe's way (the second pass runs again on the box of
+/// the first pass's landmarks, which re-aligns the crop with the face's rotation). On upright
+/// faces one pass is as good (mean NME on the 43 dlib faces 0.0479 vs 0.0478, BENCHMARKS.md
+/// "Estimation") and saves about 9 of 39 ms per photo in release; but on a rotated and shifted
+/// photo (`tests/estimate_pipeline.rs`, rigid motion) one pass left up to 2.9 px of spurious
+/// lip-corner motion where two leave at most 1.4 px, and that error becomes FAPs. Accuracy wins;
+/// `--mesh-passes 1` is the fast option.
+pub const DEFAULT_MESH_PASSES: usize = 2;
+
 /// The Face Mesh model.
 #[derive(Clone, Debug)]
 pub struct FaceMesh {
@@ -54,7 +63,7 @@ impl FaceMesh {
     pub fn new(paths: &ModelPaths) -> Result<Self, EstimateError> {
         Ok(FaceMesh {
             net: Net::load("face_landmark", FACE_LANDMARK_ONNX, paths.mesh.as_deref(), MESH_SIDE)?,
-            passes: 2,
+            passes: DEFAULT_MESH_PASSES,
         })
     }
 

@@ -56,7 +56,8 @@ pub struct EstimatorOptions {
     /// Locating method. The default is [`Method::Mesh`], the best measured on the dlib faces
     /// (`BENCHMARKS.md`, "Estimation").
     pub method: Method,
-    /// Face Mesh passes (2 = MediaPipe's re-centred second pass).
+    /// Face Mesh passes (default [`super::mesh::DEFAULT_MESH_PASSES`]; 2 = MediaPipe's
+    /// re-centred second pass).
     pub mesh_passes: usize,
     /// Run the iris model for the pupils (else pupils are the eye-contour centres).
     pub iris: bool,
@@ -71,7 +72,7 @@ impl Default for EstimatorOptions {
     fn default() -> Self {
         EstimatorOptions {
             method: Method::Mesh,
-            mesh_passes: 2,
+            mesh_passes: super::mesh::DEFAULT_MESH_PASSES,
             iris: true,
             hybrid_tolerance: 0.06,
             models: ModelPaths::default(),
