@@ -137,6 +137,61 @@ struct ShadeMaterial {
     ambient: f32,
     exponent: f32,
     has_specular: bool,
+    /// `x^exponent` over the only arguments the shader evaluates it at.
+    lobe: SpecularLobe,
+}
+
+/// `x^e` tabulated on `[start, 1]` with linear interpolation, for the specular lobe.
+///
+/// The shader only evaluates `(N·H)^e` where the product with the light and material colours
+/// reaches [`SPECULAR_EPSILON`] (`N·H >= (ε / s)^(1/e)`, `s <= ` the material's largest specular
+/// channel since light colours are at most 1), so `start = (ε / s_max)^(1/e)` covers every call.
+/// Linear interpolation errs by at most `h² max|f''| / 8` with `h = (1 - start) / N`; since
+/// `1 - start <= ln(1/ε) / e` and `f'' <= e²`, that is `(ln(1/ε) / N)² / 8`, about 6e-6 with
+/// `N =` [`LOBE_SEGMENTS`] for any exponent: far below an 8-bit step (4e-3). `powf` was 4 % of a
+/// frame's instructions.
+#[derive(Clone, Debug)]
+struct SpecularLobe {
+    start: f32,
+    /// Segments per unit of `x`.
+    scale: f32,
+    exponent: f32,
+    values: Vec<f32>,
+}
+
+/// Segments of [`SpecularLobe`].
+const LOBE_SEGMENTS: usize = 1024;
+
+impl SpecularLobe {
+    fn new(exponent: f32, largest_specular: f32) -> Self {
+        let start = if largest_specular > SPECULAR_EPSILON {
+            (SPECULAR_EPSILON / largest_specular).powf(1.0 / exponent).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let width = 1.0 - start;
+        let scale = if width > 0.0 { LOBE_SEGMENTS as f32 / width } else { 0.0 };
+        let values = (0..=LOBE_SEGMENTS)
+            .map(|i| (start + width * i as f32 / LOBE_SEGMENTS as f32).powf(exponent))
+            .collect();
+        SpecularLobe { start, scale, exponent, values }
+    }
+
+    /// `x^exponent` for `x` in `[0, 1]` (tabulated from `start` on, exact below it).
+    #[inline]
+    fn eval(&self, x: f32) -> f32 {
+        let t = (x - self.start) * self.scale;
+        if !(t >= 0.0) {
+            return x.max(0.0).powf(self.exponent);
+        }
+        let t = t.min(LOBE_SEGMENTS as f32);
+        let i = (t as usize).min(LOBE_SEGMENTS - 1);
+        let f = t - i as f32;
+        match (self.values.get(i), self.values.get(i + 1)) {
+            (Some(&a), Some(&b)) => a + (b - a) * f,
+            _ => x.powf(self.exponent),
+        }
+    }
 }
 
 impl ShadeMaterial {
@@ -153,6 +208,7 @@ impl ShadeMaterial {
             // rather than a constant.
             exponent: (unit(m.shininess) * 128.0).max(1.0),
             has_specular: specular.max_element() > 0.0,
+            lobe: SpecularLobe::new((unit(m.shininess) * 128.0).max(1.0), specular.max_element()),
         }
     }
 }
@@ -1009,7 +1065,7 @@ impl Renderer {
                     let ndh = nrm.dot(h);
                     // Skipped where it would not reach a quarter of an 8-bit step.
                     if ndh > 0.0 && ndh >= cutoffs.get(k).copied().unwrap_or(0.0) {
-                        c += light.diffuse * m.specular * ndh.powf(m.exponent);
+                        c += light.diffuse * m.specular * m.lobe.eval(ndh);
                     }
                 }
             }
@@ -1093,6 +1149,29 @@ fn clip_polygon(tri: &[ClipVert; 3], out: &mut [ClipVert; MAX_CLIP_VERTS]) -> us
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The tabulated lobe matches `powf` to well under an 8-bit step wherever the shader
+    /// uses it, and below its start it is `powf` itself.
+    #[test]
+    fn specular_lobe_matches_powf() {
+        let mut worst = 0.0f32;
+        for exponent in [1.0f32, 2.0, 5.0, 12.8, 25.6, 64.0, 100.0, 128.0] {
+            for spec in [0.002f32, 0.05, 0.5, 1.0] {
+                let lobe = SpecularLobe::new(exponent, spec);
+                for k in 0..=20_000 {
+                    let x = k as f32 / 20_000.0;
+                    let err = (lobe.eval(x) - x.powf(exponent)).abs();
+                    if x >= lobe.start {
+                        worst = worst.max(err);
+                    } else {
+                        assert_eq!(err, 0.0, "below the table, e {exponent}, x {x}");
+                    }
+                }
+                assert!((lobe.eval(1.0) - 1.0).abs() < 1e-6);
+            }
+        }
+        assert!(worst < 1e-5, "worst interpolation error {worst}");
+    }
 
     /// Count how many triangles cover each sample centre of a small buffer.
     fn coverage(tris: &[[(i64, i64); 3]], w: usize, h: usize) -> Vec<u32> {
