@@ -1,8 +1,16 @@
 // Shared by `fuzz_targets/codec_roundtrip.rs` and `tests/fuzz_replay_reliab.rs` (via `include!`).
 //
-// Property: for any FAP sequence the encoder accepts, decoding its bytes gives exactly the
-// reconstruction the encoder reports, with no decoder error, and re-encoding that
-// reconstruction with the same settings is a fixed point (quantisation is idempotent).
+// Property: for any FAP sequence the encoder accepts, the tolerant decoder (VQ-14 corrected
+// rewind) yields exactly the reconstruction the encoder reports, with no error; when the encoder
+// reports no hazard, the default (visage-like) decoder does too; re-encoding the reconstruction
+// with the same settings is a fixed point (quantisation is idempotent).
+//
+// Hazards are segment ends whose trailing zeros, with the bits after them, make a visage decoder
+// see a stuffing violation (VQ-14, e.g. a segment ending in zeros right before a plane start
+// code). The spec's policy is to detect and report them; the encoder avoids what it can (start
+// code, forced I frame) and lists the rest in `stats.hazards`. Found by this target on
+// 2026-12-15 (`regressions/crash-c0dd…`): an I frame whose fap segment ends in 13 zeros before
+// the next frame's start code.
 
 /// Build a FAP sequence and encoder settings from fuzz bytes.
 pub fn seq_from_bytes(data: &[u8]) -> (fba::fap::FapSequence, fba::bitstream::EncoderSettings) {
@@ -78,9 +86,20 @@ pub fn check(data: &[u8]) {
     use fba::bitstream::{decode, encode, DecoderOptions};
     let (seq, settings) = seq_from_bytes(data);
     let Ok(enc) = encode(&seq, &settings) else { return };
-    let out = decode(&enc.bytes, &DecoderOptions::default());
-    assert!(out.error.is_none(), "decoder rejects the encoder's stream: {:?}", out.error);
+    let tolerant = DecoderOptions { rewind: fba::bitstream::arith::Rewind::Tolerant, ..DecoderOptions::default() };
+    let out = decode(&enc.bytes, &tolerant);
+    assert!(out.error.is_none(), "tolerant decoder rejects the encoder's stream: {:?}", out.error);
+    assert!(out.resyncs.is_empty(), "tolerant decoder resynchronised: {:?}", out.resyncs);
     assert_eq!(out.sequence.frames, enc.reconstruction.frames, "decode(encode(s)) != reported reconstruction");
+    let visage = decode(&enc.bytes, &DecoderOptions::default());
+    if enc.stats.hazards.is_empty() {
+        assert!(visage.error.is_none() && visage.resyncs.is_empty(), "no hazard reported, yet {:?}", visage.resyncs);
+        assert_eq!(visage.sequence.frames, enc.reconstruction.frames, "no hazard reported, yet frames differ");
+    } else {
+        // A reported hazard must show as an error or a resynchronisation, never as other values.
+        let damaged = visage.error.is_some() || !visage.resyncs.is_empty();
+        assert!(damaged || visage.sequence.frames == enc.reconstruction.frames, "hazard misread silently");
+    }
     let again = encode(&enc.reconstruction, &settings);
     let again = match again {
         Ok(a) => a,

@@ -20,12 +20,13 @@
 
 use std::sync::Arc;
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec3A, Vec4};
 use image::RgbImage;
 
 use super::camera::{Camera, View};
 use super::texture::Texture;
 use super::{neutral_pose, RenderError};
+use crate::animate::normals::{CreaseScratch, CreaseTable};
 use crate::face::{Avatar, Material, Pose};
 
 /// Largest picture side.
@@ -171,9 +172,8 @@ impl SpecularLobe {
         };
         let width = 1.0 - start;
         let scale = if width > 0.0 { LOBE_SEGMENTS as f32 / width } else { 0.0 };
-        let values = (0..=LOBE_SEGMENTS)
-            .map(|i| (start + width * i as f32 / LOBE_SEGMENTS as f32).powf(exponent))
-            .collect();
+        let values =
+            (0..=LOBE_SEGMENTS).map(|i| (start + width * i as f32 / LOBE_SEGMENTS as f32).powf(exponent)).collect();
         SpecularLobe { start, scale, exponent, values }
     }
 
@@ -637,6 +637,8 @@ struct Deferred {
     area: i64,
     mesh: u32,
     triangle: u32,
+    /// Corner normals as drawn (per vertex, or per corner across creases).
+    normals: [Vec3; 3],
 }
 
 /// Per-vertex work of one mesh, reused between meshes and frames.
@@ -645,6 +647,11 @@ struct VertexScratch {
     clip: Vec<Vec4>,
     codes: Vec<u8>,
     screen: Vec<ScreenVert>,
+    /// World positions in SIMD layout, for the crease normals.
+    world: Vec<Vec3A>,
+    crease: CreaseScratch,
+    /// Per-corner normals of the mesh being drawn when its geometry has creases.
+    corner_normals: Vec<[Vec3; 3]>,
 }
 
 /// What the renderer keeps of each geometry.
@@ -653,6 +660,28 @@ struct GeometryInfo {
     triangles: Vec<[u32; 3]>,
     corner_uvs: Option<Vec<[Vec2; 3]>>,
     solid: bool,
+    /// VRML97 `creaseAngle`: which corners share a normal, for geometries whose normals are
+    /// computed and that have at least one edge sharper than the angle (`None`: the pose's
+    /// per-vertex normals are the VRML normals).
+    crease: Option<CreaseTable>,
+}
+
+/// The crease classification of a geometry, when it matters: normals computed (VRML97 ignores
+/// `creaseAngle` for authored normals) and some vertex split into more than one normal.
+fn crease_table(g: &crate::face::Geometry) -> Option<CreaseTable> {
+    if g.normals.is_some() || !(g.crease_angle < std::f32::consts::PI) {
+        return None;
+    }
+    let neutral: Vec<Vec3A> = g.positions.iter().map(|&p| Vec3A::from(p)).collect();
+    let table = CreaseTable::new(&neutral, &g.triangles, g.crease_angle);
+    let mut used = vec![false; neutral.len()];
+    for &c in g.triangles.iter().flatten() {
+        if let Some(u) = used.get_mut(c as usize) {
+            *u = true;
+        }
+    }
+    let vertices = used.iter().filter(|&&u| u).count();
+    (table.slot_count() > vertices).then_some(table)
 }
 
 impl Renderer {
@@ -681,6 +710,7 @@ impl Renderer {
                 triangles: g.triangles.clone(),
                 corner_uvs: g.corner_uvs.clone().filter(|uv| uv.len() == g.triangles.len()),
                 solid: g.solid,
+                crease: crease_table(g),
             })
             .collect();
         let mirrored = avatar.instances.iter().map(|i| avatar.world_matrix(i.parent).determinant() < 0.0).collect();
@@ -799,7 +829,8 @@ impl Renderer {
                 let has_texture = self.textures.get(mesh.geometry).is_some_and(|t| t.is_some());
                 let uvs = info.corner_uvs.as_ref().filter(|_| has_texture);
                 let corner_uv = uvs.and_then(|u| u.get(d.triangle as usize)).copied().unwrap_or([Vec2::ZERO; 3]);
-                let corners = [0, 1, 2].map(|k| mesh_corner(mesh, tri[k], corner_uv[k]));
+                let corners =
+                    [0, 1, 2].map(|k| Corner { nrm: d.normals[k], ..mesh_corner(mesh, tri[k], corner_uv[k]) });
                 let meta =
                     TriMeta { geometry: mesh.geometry as u32, mesh: d.mesh, source: d.triangle, two_sided: true };
                 self.buffers.push_triangle(d.screen, d.area, corners, meta);
@@ -839,6 +870,29 @@ impl Renderer {
             scratch.codes.push(code);
             scratch.screen.push(screen);
         }
+        // Normals across creases: one per corner from the current world positions (a mirroring
+        // instance transform turns the world winding around, hence the sign).
+        scratch.corner_normals.clear();
+        if let Some(table) = &info.crease {
+            scratch.world.clear();
+            scratch.world.extend(mesh.positions.iter().map(|&p| Vec3A::from(p)));
+            let sign = if mirrored { -1.0 } else { 1.0 };
+            table.corner_normals(
+                &scratch.world,
+                &info.triangles,
+                &mut scratch.crease,
+                |n| Vec3::from(n) * sign,
+                &mut scratch.corner_normals,
+            );
+        }
+        let corner_normals = &scratch.corner_normals;
+        let corner = |t: usize, k: usize, vert: u32, uv: Vec2| {
+            let c = mesh_corner(mesh, vert, uv);
+            match corner_normals.get(t) {
+                Some(n) => Corner { nrm: n[k], ..c },
+                None => c,
+            }
+        };
 
         let meta_of = |t: usize| TriMeta {
             geometry: mesh.geometry as u32,
@@ -871,11 +925,18 @@ impl Renderer {
                 if (area < 0) == mirrored {
                     // Back face: culled, or drawn in the second pass.
                     if !info.solid {
-                        self.deferred.push(Deferred { screen: [s0, s1, s2], area, mesh: mesh_id, triangle: t as u32 });
+                        let normals = [0, 1, 2].map(|k| corner(t, k, tri[k], corner_uv[k]).nrm);
+                        self.deferred.push(Deferred {
+                            screen: [s0, s1, s2],
+                            area,
+                            mesh: mesh_id,
+                            triangle: t as u32,
+                            normals,
+                        });
                     }
                     continue;
                 }
-                let corners = [0, 1, 2].map(|k| mesh_corner(mesh, tri[k], corner_uv[k]));
+                let corners = [0, 1, 2].map(|k| corner(t, k, tri[k], corner_uv[k]));
                 self.buffers.push_triangle([s0, s1, s2], area, corners, meta_of(t));
             } else {
                 let (Some(&c0), Some(&c1), Some(&c2)) =
@@ -885,7 +946,7 @@ impl Renderer {
                 };
                 let clip = [c0, c1, c2];
                 let verts = [0, 1, 2].map(|k| {
-                    let c = mesh_corner(mesh, tri[k], corner_uv[k]);
+                    let c = corner(t, k, tri[k], corner_uv[k]);
                     ClipVert { clip: clip[k], pos: c.pos, nrm: c.nrm, uv: c.uv }
                 });
                 let mut poly = [ClipVert::default(); MAX_CLIP_VERTS];
@@ -1149,6 +1210,28 @@ fn clip_polygon(tri: &[ClipVert; 3], out: &mut [ClipVert; MAX_CLIP_VERTS]) -> us
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `creaseAngle`: the synthetic head's mouth box (crease 0, 8 shared corners) splits into
+    /// one normal per triangle corner; the smooth sphere (crease 1 rad) and any geometry with
+    /// authored normals keep the pose's per-vertex normals.
+    #[test]
+    fn crease_tables_only_where_an_edge_is_sharp() {
+        let avatar = crate::render::synthetic::avatar(&crate::render::synthetic::Options::default());
+        let by_name = |n: &str| avatar.geometries.iter().find(|g| g.name == n).expect("geometry");
+        let mouth = by_name("Mouth");
+        let table = crease_table(mouth).expect("the box has sharp edges");
+        // creaseAngle 0 facets everything (even the two coplanar triangles of a box face
+        // are not "less than 0" apart): one normal per corner of the 12 triangles.
+        assert_eq!(mouth.triangles.len(), 12);
+        assert_eq!(table.slot_count(), 36);
+        assert!(crease_table(by_name("Head")).is_none());
+        let mut authored = mouth.clone();
+        authored.normals = Some(vec![Vec3::Z; authored.positions.len()]);
+        assert!(crease_table(&authored).is_none());
+        let mut smooth = mouth.clone();
+        smooth.crease_angle = std::f32::consts::PI;
+        assert!(crease_table(&smooth).is_none());
+    }
 
     /// The tabulated lobe matches `powf` to well under an 8-bit step wherever the shader
     /// uses it, and below its start it is `powf` itself.
