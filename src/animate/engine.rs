@@ -10,7 +10,7 @@
 
 use std::sync::Arc;
 
-use glam::{Mat3A, Mat4, Vec3, Vec3A};
+use glam::{Mat3A, Mat4, Vec3, Vec3A, Vec4};
 
 use crate::face::{Avatar, Pose, PosedMesh, TransformDef};
 use crate::fap::frame::fap_label;
@@ -68,6 +68,8 @@ impl Source {
 struct MeshDriver {
     source: Source,
     mesh: CompiledMesh,
+    /// Each row's vertex as an index into its geometry's `movable` list.
+    local: Vec<u32>,
 }
 
 #[derive(Clone, Debug)]
@@ -85,6 +87,13 @@ struct Rig {
     transforms: Vec<TransformDriver>,
     fit: Option<Fit>,
     neutral: Vec<Vec<Vec3A>>,
+    /// Per geometry: the vertices some table can move (ascending) and their neutral
+    /// positions, parallel.
+    movable: Vec<Vec<u32>>,
+    movable_neutral: Vec<Vec<Vec3A>>,
+    /// Whether the priority rule can make a row yield (some FAP 1 / 2 table deforms): only
+    /// then do low-level rows mark their vertices.
+    marks: bool,
     deformable: Vec<bool>,
     authored: Vec<Option<Vec<Vec3A>>>,
     /// Triangles and creaseAngle of each geometry (for [`Engine::corner_normals`]).
@@ -95,24 +104,18 @@ struct Rig {
     order: Vec<usize>,
 }
 
-/// Per-vertex accumulator of one frame: the summed FaceDefMesh displacement, valid when
-/// `touched` is the frame's stamp, and whether a sent low-level FAP moved the vertex
-/// (`priority` = stamp). One record per vertex, so the inner loop does one bounds check.
-#[derive(Clone, Copy, Debug, Default)]
-struct Slot {
-    acc: Vec3A,
-    touched: u32,
-    priority: u32,
-}
-
 #[derive(Clone, Debug)]
 struct GeomState {
     /// Current local positions.
     pos: Vec<Vec3A>,
-    slots: Vec<Slot>,
-    /// Vertices some table moved this frame / the previous frame.
-    moved: Vec<u32>,
-    prev_moved: Vec<u32>,
+    /// Summed FaceDefMesh displacement of this frame per movable vertex (parallel to the
+    /// rig's `movable`), zero outside a frame.
+    acc: Vec<Vec3A>,
+    /// Stamp of the frame in which a sent low-level FAP moved the movable vertex.
+    priority: Vec<u32>,
+    /// Whether a table moved the geometry this frame / the previous frame.
+    active: bool,
+    was_active: bool,
     /// Vertices whose position changed this frame.
     dirty: Vec<u32>,
     /// Vertices whose normal was recomputed this frame.
@@ -186,7 +189,7 @@ impl Engine {
             }
             instances.push((inst.geometry, inst.parent));
         }
-        let mut meshes = Vec::new();
+        let mut meshes: Vec<MeshDriver> = Vec::new();
         let mut transforms = Vec::new();
         let mut deformable = vec![false; avatar.geometries.len()];
         for (ti, table) in avatar.tables.iter().enumerate() {
@@ -210,8 +213,11 @@ impl Engine {
                 };
                 deform::validate(m, g.positions.len()).map_err(|rule| bad(ti, id, part, rule))?;
                 deformable[m.geometry] = true;
-                meshes
-                    .push(MeshDriver { source, mesh: CompiledMesh::new(m, unit, options.sign, options.out_of_range) });
+                meshes.push(MeshDriver {
+                    source,
+                    mesh: CompiledMesh::new(m, unit, options.sign, options.out_of_range),
+                    local: Vec::new(),
+                });
             }
             for (xi, x) in table.transforms.iter().enumerate() {
                 let part = format!(" faceDefTransform #{xi}");
@@ -261,23 +267,35 @@ impl Engine {
                 m.extend_from_slice(&d.mesh.coord_index);
             }
         }
+        for m in &mut movable {
+            m.sort_unstable();
+            m.dedup();
+        }
+        for d in &mut meshes {
+            let list = movable.get(d.mesh.geometry).map_or(&[][..], |m| &m[..]);
+            d.local = d.mesh.coord_index.iter().map(|v| list.binary_search(v).unwrap_or(0) as u32).collect();
+        }
+        let movable_neutral: Vec<Vec<Vec3A>> = movable
+            .iter()
+            .zip(neutral.iter())
+            .map(|(m, n)| m.iter().map(|&v| n.get(v as usize).copied().unwrap_or(Vec3A::ZERO)).collect())
+            .collect();
+        let marks = options.high_level == HighLevelMix::LowLevelPriority
+            && meshes.iter().any(|d| d.source.is_high_level() && !d.mesh.is_empty());
         let geoms = avatar
             .geometries
             .iter()
             .zip(neutral.iter())
-            .zip(movable.iter_mut())
-            .map(|((g, pos), m)| {
-                m.sort_unstable();
-                m.dedup();
-                GeomState {
-                    pos: pos.clone(),
-                    slots: vec![Slot::default(); g.positions.len()],
-                    moved: Vec::new(),
-                    prev_moved: Vec::new(),
-                    dirty: Vec::new(),
-                    changed: Vec::new(),
-                    normals: NormalCache::with_region(pos, &g.triangles, m),
-                }
+            .zip(movable.iter())
+            .map(|((g, pos), m)| GeomState {
+                pos: pos.clone(),
+                acc: vec![Vec3A::ZERO; m.len()],
+                priority: vec![0; m.len()],
+                active: false,
+                was_active: false,
+                dirty: Vec::new(),
+                changed: Vec::new(),
+                normals: NormalCache::with_region(pos, &g.triangles, m),
             })
             .collect::<Vec<_>>();
         let pose = Pose {
@@ -294,6 +312,9 @@ impl Engine {
             transforms,
             fit,
             neutral,
+            movable,
+            movable_neutral,
+            marks,
             deformable,
             authored,
             triangles: avatar.geometries.iter().map(|g| g.triangles.clone()).collect(),
@@ -376,16 +397,18 @@ impl Engine {
         sc.stamp = sc.stamp.wrapping_add(1);
         if sc.stamp == 0 {
             for g in &mut sc.geoms {
-                g.slots.fill(Slot::default());
+                g.priority.fill(0);
             }
             sc.stamp = 1;
         }
         let stamp = sc.stamp;
         let priority = rig.options.high_level == HighLevelMix::LowLevelPriority;
-        for g in &mut sc.geoms {
-            std::mem::swap(&mut g.moved, &mut g.prev_moved);
-            g.moved.clear();
-        }
+        // Low-level rows mark their vertices only if a FAP 1 / 2 row of this frame may yield.
+        let marks = rig.marks
+            && rig
+                .meshes
+                .iter()
+                .any(|d| d.source.is_high_level() && !d.mesh.is_empty() && d.source.value(state) != 0.0);
         for d in &rig.meshes {
             let f = d.source.value(state);
             let base = d.source.base_value(state);
@@ -393,56 +416,54 @@ impl Engine {
                 continue;
             }
             let Some(g) = sc.geoms.get_mut(d.mesh.geometry) else { continue };
+            g.active = true;
             if base != 0.0 {
                 // The init_face base face: under everything, never yielding.
                 let seg = d.mesh.segment(base);
-                let (index, cum, slope) = d.mesh.interval(seg.interval);
-                let rows = index.iter().zip(cum.iter().zip(slope.iter()));
-                accumulate(&mut g.slots, &mut g.moved, rows, seg.offset, stamp, Accumulate::Plain);
+                let (_, cum, slope) = d.mesh.interval(seg.interval);
+                let rows = d.local.iter().zip(cum.iter().zip(slope.iter()));
+                accumulate(&mut g.acc, &mut g.priority, rows, seg.offset, stamp, Accumulate::Plain);
                 if f == 0.0 {
                     continue;
                 }
             }
             let seg = d.mesh.segment(f);
-            let (index, cum, slope) = d.mesh.interval(seg.interval);
-            let rows = index.iter().zip(cum.iter().zip(slope.iter()));
-            let mode = if priority && d.source.has_priority(state) {
+            let (_, cum, slope) = d.mesh.interval(seg.interval);
+            let rows = d.local.iter().zip(cum.iter().zip(slope.iter()));
+            let mode = if marks && d.source.has_priority(state) {
                 Accumulate::Mark
             } else if priority && d.source.is_high_level() {
                 Accumulate::Yield
             } else {
                 Accumulate::Plain
             };
-            accumulate(&mut g.slots, &mut g.moved, rows, seg.offset, stamp, mode);
+            accumulate(&mut g.acc, &mut g.priority, rows, seg.offset, stamp, mode);
         }
         for (gi, g) in sc.geoms.iter_mut().enumerate() {
             g.dirty.clear();
             g.changed.clear();
-            let (Some(true), Some(neutral)) = (rig.deformable.get(gi), rig.neutral.get(gi)) else { continue };
-            let GeomState { pos, slots, moved, prev_moved, dirty, changed, normals } = g;
-            for &v in moved.iter() {
-                let (Some(p), Some(s), Some(&n)) =
-                    (pos.get_mut(v as usize), slots.get(v as usize), neutral.get(v as usize))
-                else {
-                    continue;
-                };
-                let q = n + s.acc;
-                if q != *p {
-                    *p = q;
-                    dirty.push(v);
+            let (Some(true), Some(movable), Some(neutral)) =
+                (rig.deformable.get(gi), rig.movable.get(gi), rig.movable_neutral.get(gi))
+            else {
+                continue;
+            };
+            let GeomState { pos, acc, dirty, changed, normals, active, was_active, .. } = g;
+            // A geometry no table moved in this frame nor in the previous one is at rest.
+            if *active || *was_active {
+                // Every movable vertex: neutral + this frame's sum (zero if no row reached
+                // it, which returns it to neutral); the sums are reset for the next frame.
+                for ((&v, &n), a) in movable.iter().zip(neutral.iter()).zip(acc.iter_mut()) {
+                    let q = n + *a;
+                    *a = Vec3A::ZERO;
+                    if let Some(p) = pos.get_mut(v as usize) {
+                        if q != *p {
+                            *p = q;
+                            dirty.push(v);
+                        }
+                    }
                 }
             }
-            for &v in prev_moved.iter() {
-                let (Some(p), Some(s), Some(&n)) =
-                    (pos.get_mut(v as usize), slots.get(v as usize), neutral.get(v as usize))
-                else {
-                    continue;
-                };
-                if s.touched != stamp && *p != n {
-                    *p = n;
-                    dirty.push(v);
-                }
-            }
+            *was_active = std::mem::take(active);
             normals.update(pos, dirty, changed);
         }
         drives_into(rig, state, &mut sc.drives);
@@ -483,18 +504,14 @@ impl Engine {
                 _ => {
                     let nm = normal_matrix(m);
                     out.positions.resize(g.pos.len(), Vec3::ZERO);
-                    for (o, &p) in out.positions.iter_mut().zip(g.pos.iter()) {
-                        *o = m.transform_point3a(p).into();
-                    }
+                    transform_points(&m, &g.pos, &mut out.positions);
                     out.normals.resize(normal_src.len(), Vec3::ZERO);
                     if nm.renormalise {
                         for (o, &n) in out.normals.iter_mut().zip(normal_src.iter()) {
                             *o = (nm.mat * n).try_normalize().unwrap_or(Vec3A::Z).into();
                         }
                     } else {
-                        for (o, &n) in out.normals.iter_mut().zip(normal_src.iter()) {
-                            *o = (nm.mat * n).into();
-                        }
+                        transform_vectors(&nm.mat, normal_src, &mut out.normals);
                     }
                     *last = Some((m, nm));
                 }
@@ -644,49 +661,38 @@ enum Accumulate {
     Yield,
 }
 
-/// Add `cum + slope * t` of every row to its vertex's accumulator; the first row reaching a
-/// vertex in this frame (stamp) starts it and records the vertex in `moved`. One loop per
-/// mode, so the per-row work has no mode branch.
+/// Add `cum + slope * t` of every row to its movable vertex's sum (rows name indices into
+/// the geometry's movable list). One loop per mode, so the per-row work has no mode branch.
 #[inline]
 fn accumulate<'a>(
-    slots: &mut [Slot],
-    moved: &mut Vec<u32>,
+    acc: &mut [Vec3A],
+    priority: &mut [u32],
     rows: impl Iterator<Item = (&'a u32, (&'a Vec3A, &'a Vec3A))>,
     t: f32,
     stamp: u32,
     mode: Accumulate,
 ) {
-    #[inline(always)]
-    fn add(s: &mut Slot, v: u32, d: Vec3A, stamp: u32, moved: &mut Vec<u32>) {
-        if s.touched == stamp {
-            s.acc += d;
-        } else {
-            s.touched = stamp;
-            s.acc = d;
-            moved.push(v);
-        }
-    }
     match mode {
         Accumulate::Plain => {
             for (&v, (&c, &d)) in rows {
-                if let Some(s) = slots.get_mut(v as usize) {
-                    add(s, v, c + d * t, stamp, moved);
+                if let Some(a) = acc.get_mut(v as usize) {
+                    *a += c + d * t;
                 }
             }
         }
         Accumulate::Mark => {
             for (&v, (&c, &d)) in rows {
-                if let Some(s) = slots.get_mut(v as usize) {
-                    s.priority = stamp;
-                    add(s, v, c + d * t, stamp, moved);
+                if let (Some(a), Some(p)) = (acc.get_mut(v as usize), priority.get_mut(v as usize)) {
+                    *p = stamp;
+                    *a += c + d * t;
                 }
             }
         }
         Accumulate::Yield => {
             for (&v, (&c, &d)) in rows {
-                if let Some(s) = slots.get_mut(v as usize) {
-                    if s.priority != stamp {
-                        add(s, v, c + d * t, stamp, moved);
+                if let (Some(a), Some(&p)) = (acc.get_mut(v as usize), priority.get(v as usize)) {
+                    if p != stamp {
+                        *a += c + d * t;
                     }
                 }
             }
@@ -737,6 +743,53 @@ impl NormalXf {
         } else {
             r.into()
         }
+    }
+}
+
+/// Four lanes of `x`, `y`, `z` of four vectors (structure of arrays).
+#[inline(always)]
+fn lanes(a: Vec3A, b: Vec3A, c: Vec3A, d: Vec3A) -> [Vec4; 3] {
+    [Vec4::new(a.x, b.x, c.x, d.x), Vec4::new(a.y, b.y, c.y, d.y), Vec4::new(a.z, b.z, c.z, d.z)]
+}
+
+/// `out[i] = m.transform_point3a(src[i])`, four points at a time in structure-of-arrays
+/// form (the same products and sums per lane, so the same bits).
+fn transform_points(m: &Mat4, src: &[Vec3A], out: &mut [Vec3]) {
+    let col = |c: Vec4| [Vec4::splat(c.x), Vec4::splat(c.y), Vec4::splat(c.z)];
+    let (m0, m1, m2, m3) = (col(m.x_axis), col(m.y_axis), col(m.z_axis), col(m.w_axis));
+    let mut s4 = src.chunks_exact(4);
+    let mut o4 = out.chunks_exact_mut(4);
+    for (s, o) in (&mut s4).zip(&mut o4) {
+        let (&[a, b, c, d], [oa, ob, oc, od]) = (s, o) else { continue };
+        let [x, y, z] = lanes(a, b, c, d);
+        let r = [0, 1, 2].map(|k| ((x * m0[k] + y * m1[k]) + z * m2[k]) + m3[k]);
+        *oa = Vec3::new(r[0].x, r[1].x, r[2].x);
+        *ob = Vec3::new(r[0].y, r[1].y, r[2].y);
+        *oc = Vec3::new(r[0].z, r[1].z, r[2].z);
+        *od = Vec3::new(r[0].w, r[1].w, r[2].w);
+    }
+    for (o, &p) in o4.into_remainder().iter_mut().zip(s4.remainder()) {
+        *o = m.transform_point3a(p).into();
+    }
+}
+
+/// `out[i] = (mat * src[i]).into()`, four vectors at a time (as [`transform_points`]).
+fn transform_vectors(mat: &Mat3A, src: &[Vec3A], out: &mut [Vec3]) {
+    let col = |c: Vec3A| [Vec4::splat(c.x), Vec4::splat(c.y), Vec4::splat(c.z)];
+    let (m0, m1, m2) = (col(mat.x_axis), col(mat.y_axis), col(mat.z_axis));
+    let mut s4 = src.chunks_exact(4);
+    let mut o4 = out.chunks_exact_mut(4);
+    for (s, o) in (&mut s4).zip(&mut o4) {
+        let (&[a, b, c, d], [oa, ob, oc, od]) = (s, o) else { continue };
+        let [x, y, z] = lanes(a, b, c, d);
+        let r = [0, 1, 2].map(|k| (x * m0[k] + y * m1[k]) + z * m2[k]);
+        *oa = Vec3::new(r[0].x, r[1].x, r[2].x);
+        *ob = Vec3::new(r[0].y, r[1].y, r[2].y);
+        *oc = Vec3::new(r[0].z, r[1].z, r[2].z);
+        *od = Vec3::new(r[0].w, r[1].w, r[2].w);
+    }
+    for (o, &n) in o4.into_remainder().iter_mut().zip(s4.remainder()) {
+        *o = (*mat * n).into();
     }
 }
 

@@ -29,6 +29,13 @@ pub struct NormalCache {
     fixed: Vec<Vec3A>,
     /// Corners of the region triangles, ascending: the normals the region can change.
     verts: Vec<u32>,
+    /// Region triangles with corners as indices into `verts` (the region pass's layout).
+    local_tris: Vec<[u32; 3]>,
+    /// `fixed` of each region vertex, parallel to `verts`.
+    local_fixed: Vec<Vec3A>,
+    /// Region pass buffers, parallel to `verts`: position and normal sum of each region vertex.
+    local_pos: Vec<Vec3A>,
+    local_sum: Vec<Vec3A>,
     normals: Vec<Vec3A>,
     tri_stamp: Vec<u32>,
     vert_stamp: Vec<u32>,
@@ -61,6 +68,10 @@ impl NormalCache {
             incident: Vec::new(),
             fixed: Vec::new(),
             verts: Vec::new(),
+            local_tris: Vec::new(),
+            local_fixed: Vec::new(),
+            local_pos: Vec::new(),
+            local_sum: Vec::new(),
             normals: vec![Vec3A::Z; n],
             tri_stamp: Vec::new(),
             vert_stamp: vec![0; n],
@@ -130,6 +141,18 @@ impl NormalCache {
         }
         self.offsets = count;
         self.verts = (0..n as u32).filter(|&v| self.offsets[v as usize + 1] > self.offsets[v as usize]).collect();
+        let mut local = vec![u32::MAX; n];
+        for (r, &v) in self.verts.iter().enumerate() {
+            if let Some(l) = local.get_mut(v as usize) {
+                *l = r as u32;
+            }
+        }
+        self.local_tris =
+            self.tris.iter().map(|t| t.map(|c| local.get(c as usize).copied().unwrap_or(u32::MAX))).collect();
+        self.local_fixed =
+            self.verts.iter().map(|&v| self.fixed.get(v as usize).copied().unwrap_or(Vec3A::ZERO)).collect();
+        self.local_pos = vec![Vec3A::ZERO; self.verts.len()];
+        self.local_sum = vec![Vec3A::ZERO; self.verts.len()];
         self.tri_stamp = vec![0; self.tris.len()];
         for v in 0..n {
             self.normals[v] = self.vertex_normal(v);
@@ -211,26 +234,37 @@ impl NormalCache {
     }
 
     /// Every region triangle, scattered in ascending order onto `fixed`, then normalised:
-    /// the same sums in the same order as [`NormalCache::vertex_normal`].
+    /// the same sums in the same order as [`NormalCache::vertex_normal`]. Works on the
+    /// region's own compact vertex numbering (`work`), so each corner costs one bounds check.
     fn region_pass(&mut self, positions: &[Vec3A]) {
-        let acc = &mut self.normals;
-        for &v in &self.verts {
-            if let (Some(a), Some(&f)) = (acc.get_mut(v as usize), self.fixed.get(v as usize)) {
-                *a = f;
-            }
+        let NormalCache { verts, local_tris, local_fixed, local_pos, local_sum, face, normals, .. } = self;
+        for ((p, s), (&v, &f)) in
+            local_pos.iter_mut().zip(local_sum.iter_mut()).zip(verts.iter().zip(local_fixed.iter()))
+        {
+            *p = positions.get(v as usize).copied().unwrap_or(Vec3A::ZERO);
+            *s = f;
         }
-        for (f, t) in self.face.iter_mut().zip(self.tris.iter()) {
-            let n = face_normal(positions, t);
+        // Equal lengths, so one bounds check per corner covers the gather and the scatter.
+        let len = local_pos.len().min(local_sum.len());
+        let (Some(pos), Some(sum)) = (local_pos.get(..len), local_sum.get_mut(..len)) else {
+            return;
+        };
+        for (t, f) in local_tris.iter().zip(face.iter_mut()) {
+            let [a, b, c] = t.map(|c| c as usize);
+            let (Some(&pa), Some(&pb), Some(&pc)) = (pos.get(a), pos.get(b), pos.get(c)) else {
+                continue;
+            };
+            let n = (pb - pa).cross(pc - pa);
             *f = n;
-            for &c in t {
-                if let Some(a) = acc.get_mut(c as usize) {
-                    *a += n;
+            for k in [a, b, c] {
+                if let Some(s) = sum.get_mut(k) {
+                    *s += n;
                 }
             }
         }
-        for &v in &self.verts {
-            if let Some(a) = acc.get_mut(v as usize) {
-                *a = unit(*a);
+        for (s, &v) in sum.iter().zip(verts.iter()) {
+            if let Some(o) = normals.get_mut(v as usize) {
+                *o = unit(*s);
             }
         }
     }
@@ -239,9 +273,13 @@ impl NormalCache {
 /// A region larger than this many times the dirty set takes the one-ring walk.
 const REGION_PASS_DENOMINATOR: usize = 3;
 
+/// `v.try_normalize().unwrap_or(Vec3A::Z)`: the same arithmetic (dot product summed
+/// x, y, z; `1 / sqrt`; scale), with the validity test done lane-wise instead of by branches.
 #[inline]
 fn unit(v: Vec3A) -> Vec3A {
-    v.try_normalize().unwrap_or(Vec3A::Z)
+    let rcp = Vec3A::splat(1.0 / v.dot(v).sqrt());
+    let ok = rcp.cmpgt(Vec3A::ZERO) & rcp.cmplt(Vec3A::INFINITY);
+    Vec3A::select(ok, v * rcp, Vec3A::Z)
 }
 
 #[inline]
