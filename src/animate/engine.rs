@@ -3,10 +3,12 @@
 //! Preparation validates every table against the avatar (typed [`AnimateError`]s naming the
 //! table), compiles each FaceDefMesh into per-border integrals already scaled by the FAP's
 //! FAPU ([`CompiledMesh`]), builds vertex -> triangle adjacency for the normals, and orders
-//! the Transform hierarchy. A frame then touches only the vertices the active FAPs move
-//! (plus those that moved in the previous frame and return to neutral), recomputes normals
-//! only around them, and re-transforms to world space only what changed unless the mesh's
-//! world matrix changed.
+//! the Transform hierarchy. A frame sums the rows of the active FAPs into one accumulator per
+//! *movable* vertex (a vertex some table can move), then sets every movable vertex of a
+//! geometry that a table moves in this or the previous frame to neutral + sum (so vertices
+//! no longer moved return to neutral), recomputes normals only around the vertices whose
+//! position changed, and re-transforms to world space only what changed unless the mesh's
+//! world matrix changed (then the whole instance, four vertices at a time).
 
 use std::sync::Arc;
 
@@ -116,8 +118,10 @@ struct GeomState {
     /// Whether a table moved the geometry this frame / the previous frame.
     active: bool,
     was_active: bool,
-    /// Vertices whose position changed this frame.
+    /// Vertices whose position changed this frame: the first `dirty_len` of `dirty`, which
+    /// has one slot per movable vertex (filled without a branch per vertex).
     dirty: Vec<u32>,
+    dirty_len: usize,
     /// Vertices whose normal was recomputed this frame.
     changed: Vec<u32>,
     normals: NormalCache,
@@ -293,7 +297,8 @@ impl Engine {
                 priority: vec![0; m.len()],
                 active: false,
                 was_active: false,
-                dirty: Vec::new(),
+                dirty: vec![0; m.len()],
+                dirty_len: 0,
                 changed: Vec::new(),
                 normals: NormalCache::with_region(pos, &g.triangles, m),
             })
@@ -387,10 +392,11 @@ impl Engine {
     /// Pose a state as given (no completion) and return the engine's own buffers: the
     /// allocation-free path for players.
     ///
-    /// Work is proportional to what changed: the FaceDefMesh rows of the FAPs that are not 0,
-    /// the vertices whose position differs from the previous frame (and the triangles and
-    /// normals around them), and the world transform of those vertices unless the mesh's
-    /// world matrix changed (then the whole instance).
+    /// Work follows what changed: the FaceDefMesh rows of the FAPs that are not 0, one check
+    /// per movable vertex of the geometries those FAPs (or the previous frame's) move, the
+    /// triangles and normals around the vertices whose position differs from the previous
+    /// frame, and the world transform of those vertices unless the mesh's world matrix
+    /// changed (then the whole instance).
     pub fn update(&mut self, state: &FapState) -> &Pose {
         let rig = &*self.rig;
         let sc = &mut self.scratch;
@@ -421,15 +427,13 @@ impl Engine {
                 // The init_face base face: under everything, never yielding.
                 let seg = d.mesh.segment(base);
                 let (_, cum, slope) = d.mesh.interval(seg.interval);
-                let rows = d.local.iter().zip(cum.iter().zip(slope.iter()));
-                accumulate(&mut g.acc, &mut g.priority, rows, seg.offset, stamp, Accumulate::Plain);
+                accumulate(&mut g.acc, &mut g.priority, (&d.local, cum, slope), seg.offset, stamp, Accumulate::Plain);
                 if f == 0.0 {
                     continue;
                 }
             }
             let seg = d.mesh.segment(f);
             let (_, cum, slope) = d.mesh.interval(seg.interval);
-            let rows = d.local.iter().zip(cum.iter().zip(slope.iter()));
             let mode = if marks && d.source.has_priority(state) {
                 Accumulate::Mark
             } else if priority && d.source.is_high_level() {
@@ -437,34 +441,41 @@ impl Engine {
             } else {
                 Accumulate::Plain
             };
-            accumulate(&mut g.acc, &mut g.priority, rows, seg.offset, stamp, mode);
+            accumulate(&mut g.acc, &mut g.priority, (&d.local, cum, slope), seg.offset, stamp, mode);
         }
         for (gi, g) in sc.geoms.iter_mut().enumerate() {
-            g.dirty.clear();
+            g.dirty_len = 0;
             g.changed.clear();
             let (Some(true), Some(movable), Some(neutral)) =
                 (rig.deformable.get(gi), rig.movable.get(gi), rig.movable_neutral.get(gi))
             else {
                 continue;
             };
-            let GeomState { pos, acc, dirty, changed, normals, active, was_active, .. } = g;
+            let GeomState { pos, acc, dirty, dirty_len, changed, normals, active, was_active, .. } = g;
             // A geometry no table moved in this frame nor in the previous one is at rest.
             if *active || *was_active {
                 // Every movable vertex: neutral + this frame's sum (zero if no row reached
                 // it, which returns it to neutral); the sums are reset for the next frame.
+                let (pos, dirty): (&mut [Vec3A], &mut [u32]) = (pos, dirty);
+                let mut len = 0;
                 for ((&v, &n), a) in movable.iter().zip(neutral.iter()).zip(acc.iter_mut()) {
                     let q = n + *a;
                     *a = Vec3A::ZERO;
                     if let Some(p) = pos.get_mut(v as usize) {
-                        if q != *p {
+                        let moved = q != *p;
+                        if moved {
                             *p = q;
-                            dirty.push(v);
                         }
+                        if let Some(d) = dirty.get_mut(len) {
+                            *d = v;
+                        }
+                        len += usize::from(moved);
                     }
                 }
+                *dirty_len = len;
             }
             *was_active = std::mem::take(active);
-            normals.update(pos, dirty, changed);
+            normals.update(pos, dirty.get(..*dirty_len).unwrap_or(&[]), changed);
         }
         drives_into(rig, state, &mut sc.drives);
         if !rig.nodes.is_empty() {
@@ -490,7 +501,7 @@ impl Engine {
             };
             match *last {
                 Some((w, nm)) if w == m && out.positions.len() == g.pos.len() => {
-                    for &v in &g.dirty {
+                    for &v in g.dirty.get(..g.dirty_len).unwrap_or(&[]) {
                         if let (Some(o), Some(&p)) = (out.positions.get_mut(v as usize), g.pos.get(v as usize)) {
                             *o = m.transform_point3a(p).into();
                         }
@@ -664,17 +675,30 @@ enum Accumulate {
 /// Add `cum + slope * t` of every row to its movable vertex's sum (rows name indices into
 /// the geometry's movable list). One loop per mode, so the per-row work has no mode branch.
 #[inline]
-fn accumulate<'a>(
+fn accumulate(
     acc: &mut [Vec3A],
     priority: &mut [u32],
-    rows: impl Iterator<Item = (&'a u32, (&'a Vec3A, &'a Vec3A))>,
+    (index, cum, slope): (&[u32], &[Vec3A], &[Vec3A]),
     t: f32,
     stamp: u32,
     mode: Accumulate,
 ) {
+    let rows = index.iter().zip(cum.iter().zip(slope.iter()));
     match mode {
         Accumulate::Plain => {
-            for (&v, (&c, &d)) in rows {
+            // Two rows per step (in row order), for the loop overhead.
+            let (i2, c2, d2) = (index.chunks_exact(2), cum.chunks_exact(2), slope.chunks_exact(2));
+            let pairs = i2.len().min(c2.len()).min(d2.len());
+            for ((i, c), d) in i2.zip(c2).zip(d2) {
+                let (&[i0, i1], &[c0, c1], &[d0, d1]) = (i, c, d) else { continue };
+                if let Some(a) = acc.get_mut(i0 as usize) {
+                    *a += c0 + d0 * t;
+                }
+                if let Some(a) = acc.get_mut(i1 as usize) {
+                    *a += c1 + d1 * t;
+                }
+            }
+            for (&v, (&c, &d)) in rows.skip(2 * pairs) {
                 if let Some(a) = acc.get_mut(v as usize) {
                     *a += c + d * t;
                 }
@@ -799,5 +823,42 @@ fn normal_matrix(m: Mat4) -> NormalXf {
         NormalXf { mat: a, renormalise: false }
     } else {
         NormalXf { mat: a.inverse().transpose(), renormalise: true }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Quat;
+
+    /// The chunked transforms give the per-vertex glam results bit for bit, remainders included.
+    #[test]
+    fn chunked_transforms_equal_per_vertex_glam() {
+        let m = Mat4::from_scale_rotation_translation(
+            Vec3::new(1.5, 0.75, 2.0),
+            Quat::from_euler(glam::EulerRot::YXZ, 0.3, -1.1, 0.7),
+            Vec3::new(-3.0, 0.25, 9.0),
+        );
+        let r = Mat3A::from_quat(Quat::from_rotation_y(0.9) * Quat::from_rotation_x(-0.4));
+        for n in [0usize, 1, 3, 4, 5, 8, 11] {
+            let src: Vec<Vec3A> = (0..n)
+                .map(|i| {
+                    let f = i as f32;
+                    Vec3A::new(f * 0.37 - 1.0, (f * 1.3).sin() * 4.0, -0.0 + f * f * 0.01)
+                })
+                .collect();
+            let mut out = vec![Vec3::ZERO; n];
+            transform_points(&m, &src, &mut out);
+            for (o, &p) in out.iter().zip(&src) {
+                assert_eq!(
+                    o.to_array().map(f32::to_bits),
+                    Vec3::from(m.transform_point3a(p)).to_array().map(f32::to_bits)
+                );
+            }
+            transform_vectors(&r, &src, &mut out);
+            for (o, &p) in out.iter().zip(&src) {
+                assert_eq!(o.to_array().map(f32::to_bits), Vec3::from(r * p).to_array().map(f32::to_bits));
+            }
+        }
     }
 }

@@ -11,7 +11,9 @@
 //! ascending triangle order, on every path, so incremental updates, region passes and a
 //! fresh cache give the same bits. An update either recomputes the region triangles around
 //! the dirty vertices and the normals of their corners (the one-ring), or, when most of the
-//! region moved, every region triangle (scattered to its corners) and region normal.
+//! region moved, every region triangle (scattered to its corners) and region normal. The
+//! region pass works on a compact copy of the region (its vertices renumbered 0..R, their
+//! positions and sums in two parallel arrays), so each corner costs one bounds check.
 
 use glam::Vec3A;
 
@@ -249,10 +251,10 @@ impl NormalCache {
         let (Some(pos), Some(sum)) = (local_pos.get(..len), local_sum.get_mut(..len)) else {
             return;
         };
-        for (t, f) in local_tris.iter().zip(face.iter_mut()) {
+        let mut one = |t: &[u32; 3], f: &mut Vec3A| {
             let [a, b, c] = t.map(|c| c as usize);
             let (Some(&pa), Some(&pb), Some(&pc)) = (pos.get(a), pos.get(b), pos.get(c)) else {
-                continue;
+                return;
             };
             let n = (pb - pa).cross(pc - pa);
             *f = n;
@@ -261,6 +263,17 @@ impl NormalCache {
                     *s += n;
                 }
             }
+        };
+        // Two triangles per step (in triangle order), for the loop overhead.
+        let (mut t2, mut f2) = (local_tris.chunks_exact(2), face.chunks_exact_mut(2));
+        for (t, f) in (&mut t2).zip(&mut f2) {
+            if let ([t0, t1], [f0, f1]) = (t, f) {
+                one(t0, f0);
+                one(t1, f1);
+            }
+        }
+        for (t, f) in t2.remainder().iter().zip(f2.into_remainder()) {
+            one(t, f);
         }
         for (s, &v) in sum.iter().zip(verts.iter()) {
             if let Some(o) = normals.get_mut(v as usize) {
@@ -273,13 +286,17 @@ impl NormalCache {
 /// A region larger than this many times the dirty set takes the one-ring walk.
 const REGION_PASS_DENOMINATOR: usize = 3;
 
-/// `v.try_normalize().unwrap_or(Vec3A::Z)`: the same arithmetic (dot product summed
-/// x, y, z; `1 / sqrt`; scale), with the validity test done lane-wise instead of by branches.
+/// `v.try_normalize().unwrap_or(Vec3A::Z)`: the same arithmetic (dot product, `1 / sqrt`,
+/// scale). The validity test `rcp.is_finite() && rcp > 0.0` is one integer comparison: the
+/// positive, finite, non-zero floats are the bit patterns 1 ..= 0x7F7F_FFFF.
 #[inline]
 fn unit(v: Vec3A) -> Vec3A {
-    let rcp = Vec3A::splat(1.0 / v.dot(v).sqrt());
-    let ok = rcp.cmpgt(Vec3A::ZERO) & rcp.cmplt(Vec3A::INFINITY);
-    Vec3A::select(ok, v * rcp, Vec3A::Z)
+    let rcp = 1.0 / v.dot(v).sqrt();
+    if rcp.to_bits().wrapping_sub(1) < 0x7F7F_FFFF {
+        v * rcp
+    } else {
+        Vec3A::Z
+    }
 }
 
 #[inline]
@@ -454,6 +471,29 @@ mod tests {
             }
         }
         (p, t)
+    }
+
+    #[test]
+    fn unit_is_try_normalize_bit_for_bit() {
+        let tiny = f32::from_bits(1);
+        let cases = [
+            Vec3A::ZERO,
+            Vec3A::new(-0.0, 0.0, -0.0),
+            Vec3A::X,
+            Vec3A::new(1.0, -2.0, 3.5),
+            Vec3A::new(tiny, 0.0, 0.0),
+            Vec3A::new(1e-20, 1e-20, 0.0),
+            Vec3A::new(1e-38, 0.0, 0.0),
+            Vec3A::new(3e38, 3e38, 0.0),
+            Vec3A::new(1e19, 0.0, 0.0),
+            Vec3A::new(f32::INFINITY, 0.0, 0.0),
+            Vec3A::new(f32::NAN, 1.0, 0.0),
+            Vec3A::new(f32::MAX, 0.0, 0.0),
+        ];
+        for v in cases {
+            let want = v.try_normalize().unwrap_or(Vec3A::Z);
+            assert_eq!(unit(v).to_array().map(f32::to_bits), want.to_array().map(f32::to_bits), "{v}");
+        }
     }
 
     #[test]
