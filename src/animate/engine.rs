@@ -275,9 +275,23 @@ impl Engine {
             m.sort_unstable();
             m.dedup();
         }
+        // Vertex -> index in its geometry's movable list.
+        let local_of: Vec<Vec<u32>> = movable
+            .iter()
+            .zip(avatar.geometries.iter())
+            .map(|(m, g)| {
+                let mut map = vec![0u32; g.positions.len()];
+                for (k, &v) in m.iter().enumerate() {
+                    if let Some(x) = map.get_mut(v as usize) {
+                        *x = k as u32;
+                    }
+                }
+                map
+            })
+            .collect();
         for d in &mut meshes {
-            let list = movable.get(d.mesh.geometry).map_or(&[][..], |m| &m[..]);
-            d.local = d.mesh.coord_index.iter().map(|v| list.binary_search(v).unwrap_or(0) as u32).collect();
+            let map = local_of.get(d.mesh.geometry).map_or(&[][..], |m| &m[..]);
+            d.local = d.mesh.coord_index.iter().map(|&v| map.get(v as usize).copied().unwrap_or(0)).collect();
         }
         let movable_neutral: Vec<Vec<Vec3A>> = movable
             .iter()
