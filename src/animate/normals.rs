@@ -11,7 +11,9 @@
 //! ascending triangle order, on every path, so incremental updates, region passes and a
 //! fresh cache give the same bits. An update either recomputes the region triangles around
 //! the dirty vertices and the normals of their corners (the one-ring), or, when most of the
-//! region moved, every region triangle (scattered to its corners) and region normal.
+//! region moved, every region triangle (scattered to its corners) and region normal. The
+//! region pass works on a compact copy of the region (its vertices renumbered 0..R, their
+//! positions and sums in two parallel arrays), so each corner costs one bounds check.
 
 use glam::Vec3A;
 
@@ -29,6 +31,13 @@ pub struct NormalCache {
     fixed: Vec<Vec3A>,
     /// Corners of the region triangles, ascending: the normals the region can change.
     verts: Vec<u32>,
+    /// Region triangles with corners as indices into `verts` (the region pass's layout).
+    local_tris: Vec<[u32; 3]>,
+    /// `fixed` of each region vertex, parallel to `verts`.
+    local_fixed: Vec<Vec3A>,
+    /// Region pass buffers, parallel to `verts`: position and normal sum of each region vertex.
+    local_pos: Vec<Vec3A>,
+    local_sum: Vec<Vec3A>,
     normals: Vec<Vec3A>,
     tri_stamp: Vec<u32>,
     vert_stamp: Vec<u32>,
@@ -61,6 +70,10 @@ impl NormalCache {
             incident: Vec::new(),
             fixed: Vec::new(),
             verts: Vec::new(),
+            local_tris: Vec::new(),
+            local_fixed: Vec::new(),
+            local_pos: Vec::new(),
+            local_sum: Vec::new(),
             normals: vec![Vec3A::Z; n],
             tri_stamp: Vec::new(),
             vert_stamp: vec![0; n],
@@ -130,6 +143,18 @@ impl NormalCache {
         }
         self.offsets = count;
         self.verts = (0..n as u32).filter(|&v| self.offsets[v as usize + 1] > self.offsets[v as usize]).collect();
+        let mut local = vec![u32::MAX; n];
+        for (r, &v) in self.verts.iter().enumerate() {
+            if let Some(l) = local.get_mut(v as usize) {
+                *l = r as u32;
+            }
+        }
+        self.local_tris =
+            self.tris.iter().map(|t| t.map(|c| local.get(c as usize).copied().unwrap_or(u32::MAX))).collect();
+        self.local_fixed =
+            self.verts.iter().map(|&v| self.fixed.get(v as usize).copied().unwrap_or(Vec3A::ZERO)).collect();
+        self.local_pos = vec![Vec3A::ZERO; self.verts.len()];
+        self.local_sum = vec![Vec3A::ZERO; self.verts.len()];
         self.tri_stamp = vec![0; self.tris.len()];
         for v in 0..n {
             self.normals[v] = self.vertex_normal(v);
@@ -211,26 +236,48 @@ impl NormalCache {
     }
 
     /// Every region triangle, scattered in ascending order onto `fixed`, then normalised:
-    /// the same sums in the same order as [`NormalCache::vertex_normal`].
+    /// the same sums in the same order as [`NormalCache::vertex_normal`]. Works on the
+    /// region's own compact vertex numbering (`work`), so each corner costs one bounds check.
     fn region_pass(&mut self, positions: &[Vec3A]) {
-        let acc = &mut self.normals;
-        for &v in &self.verts {
-            if let (Some(a), Some(&f)) = (acc.get_mut(v as usize), self.fixed.get(v as usize)) {
-                *a = f;
-            }
+        let NormalCache { verts, local_tris, local_fixed, local_pos, local_sum, face, normals, .. } = self;
+        for ((p, s), (&v, &f)) in
+            local_pos.iter_mut().zip(local_sum.iter_mut()).zip(verts.iter().zip(local_fixed.iter()))
+        {
+            *p = positions.get(v as usize).copied().unwrap_or(Vec3A::ZERO);
+            *s = f;
         }
-        for (f, t) in self.face.iter_mut().zip(self.tris.iter()) {
-            let n = face_normal(positions, t);
+        // Equal lengths, so one bounds check per corner covers the gather and the scatter.
+        let len = local_pos.len().min(local_sum.len());
+        let (Some(pos), Some(sum)) = (local_pos.get(..len), local_sum.get_mut(..len)) else {
+            return;
+        };
+        let mut one = |t: &[u32; 3], f: &mut Vec3A| {
+            let [a, b, c] = t.map(|c| c as usize);
+            let (Some(&pa), Some(&pb), Some(&pc)) = (pos.get(a), pos.get(b), pos.get(c)) else {
+                return;
+            };
+            let n = (pb - pa).cross(pc - pa);
             *f = n;
-            for &c in t {
-                if let Some(a) = acc.get_mut(c as usize) {
-                    *a += n;
+            for k in [a, b, c] {
+                if let Some(s) = sum.get_mut(k) {
+                    *s += n;
                 }
             }
+        };
+        // Two triangles per step (in triangle order), for the loop overhead.
+        let (mut t2, mut f2) = (local_tris.chunks_exact(2), face.chunks_exact_mut(2));
+        for (t, f) in (&mut t2).zip(&mut f2) {
+            if let ([t0, t1], [f0, f1]) = (t, f) {
+                one(t0, f0);
+                one(t1, f1);
+            }
         }
-        for &v in &self.verts {
-            if let Some(a) = acc.get_mut(v as usize) {
-                *a = unit(*a);
+        for (t, f) in t2.remainder().iter().zip(f2.into_remainder()) {
+            one(t, f);
+        }
+        for (s, &v) in sum.iter().zip(verts.iter()) {
+            if let Some(o) = normals.get_mut(v as usize) {
+                *o = unit(*s);
             }
         }
     }
@@ -239,9 +286,17 @@ impl NormalCache {
 /// A region larger than this many times the dirty set takes the one-ring walk.
 const REGION_PASS_DENOMINATOR: usize = 3;
 
+/// `v.try_normalize().unwrap_or(Vec3A::Z)`: the same arithmetic (dot product, `1 / sqrt`,
+/// scale). The validity test `rcp.is_finite() && rcp > 0.0` is one integer comparison: the
+/// positive, finite, non-zero floats are the bit patterns 1 ..= 0x7F7F_FFFF.
 #[inline]
 fn unit(v: Vec3A) -> Vec3A {
-    v.try_normalize().unwrap_or(Vec3A::Z)
+    let rcp = 1.0 / v.dot(v).sqrt();
+    if rcp.to_bits().wrapping_sub(1) < 0x7F7F_FFFF {
+        v * rcp
+    } else {
+        Vec3A::Z
+    }
 }
 
 #[inline]
@@ -416,6 +471,29 @@ mod tests {
             }
         }
         (p, t)
+    }
+
+    #[test]
+    fn unit_is_try_normalize_bit_for_bit() {
+        let tiny = f32::from_bits(1);
+        let cases = [
+            Vec3A::ZERO,
+            Vec3A::new(-0.0, 0.0, -0.0),
+            Vec3A::X,
+            Vec3A::new(1.0, -2.0, 3.5),
+            Vec3A::new(tiny, 0.0, 0.0),
+            Vec3A::new(1e-20, 1e-20, 0.0),
+            Vec3A::new(1e-38, 0.0, 0.0),
+            Vec3A::new(3e38, 3e38, 0.0),
+            Vec3A::new(1e19, 0.0, 0.0),
+            Vec3A::new(f32::INFINITY, 0.0, 0.0),
+            Vec3A::new(f32::NAN, 1.0, 0.0),
+            Vec3A::new(f32::MAX, 0.0, 0.0),
+        ];
+        for v in cases {
+            let want = v.try_normalize().unwrap_or(Vec3A::Z);
+            assert_eq!(unit(v).to_array().map(f32::to_bits), want.to_array().map(f32::to_bits), "{v}");
+        }
     }
 
     #[test]
