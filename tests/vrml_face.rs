@@ -197,3 +197,28 @@ fn huge_concave_polygon_is_bounded() {
     let a = load_text(&text).unwrap();
     assert_eq!(a.geometries[0].triangles.len(), n - 2);
 }
+
+#[test]
+fn dangling_references_are_left_out_when_writing() {
+    // A hand-built avatar whose instance, FaceDefMesh and FaceDefTransform point past its
+    // geometries and transforms: the writer leaves those out instead of panicking.
+    let mut a = Avatar::load(&fixture("face_skeleton.wrl")).unwrap();
+    let (ng, nt) = (a.geometries.len(), a.transforms.len());
+    let instances = a.instances.len();
+    a.instances.push(fba::face::MeshInstance { geometry: ng + 5, parent: None });
+    let table = a.tables.iter_mut().find(|t| !t.meshes.is_empty()).unwrap();
+    let mut mesh = table.meshes[0].clone();
+    mesh.geometry = ng + 1;
+    let meshes = table.meshes.len();
+    table.meshes.push(mesh);
+    let fap = table.fap_id;
+    table.transforms.push(fba::face::FaceDefTransform { transform: nt + 3, def: TransformDef::Scale(glam::Vec3::ONE) });
+    let transforms = table.transforms.len() - 1;
+    let text = avatar_to_vrml(&a);
+    let b = avatar_from_scene(&vrml::parse(text.as_bytes(), "dangling.wrl").unwrap()).unwrap();
+    assert_eq!(b.geometries.len(), ng);
+    assert_eq!(b.instances.len(), instances);
+    let t = b.tables.iter().find(|t| t.fap_id == fap).unwrap();
+    assert_eq!(t.meshes.len(), meshes);
+    assert_eq!(t.transforms.len(), transforms);
+}

@@ -237,8 +237,10 @@ impl Loader {
             }
             "Shape" => {
                 if let Some(g) = self.shape_geometry(node)? {
+                    // `g` comes from `shape_geometry`, which only hands out pushed ids.
+                    let name = self.geometries.get(g).map(|m| m.name.clone()).unwrap_or_default();
                     self.instances.push(MeshInstance { geometry: g, parent });
-                    self.report.instance_names.push(self.geometries[g].name.clone());
+                    self.report.instance_names.push(name);
                 }
             }
             "Face" => {
@@ -471,8 +473,8 @@ pub fn validate_borders(b: &[i32]) -> Result<(), String> {
     if b.len() < 2 {
         return Err(format!("intervalBorders needs at least 2 values, has {}", b.len()));
     }
-    if let Some(w) = b.windows(2).find(|w| w[0] >= w[1]) {
-        return Err(format!("intervalBorders must increase strictly ({} then {})", w[0], w[1]));
+    if let Some((a, c)) = b.iter().zip(b.iter().skip(1)).find(|(a, c)| a >= c) {
+        return Err(format!("intervalBorders must increase strictly ({a} then {c})"));
     }
     if !b.contains(&0) {
         return Err("intervalBorders must contain exactly one 0".into());
@@ -572,17 +574,27 @@ fn indexed_face_set(
                 tri_buf.push([0, k, k + 1]);
             }
         } else {
-            let pts: Vec<Vec3> = idx.iter().map(|&i| positions[i as usize]).collect();
+            // Every entry of `idx` passed `check` against `positions.len()`.
+            let pts: Vec<Vec3> = idx.iter().filter_map(|&i| positions.get(i as usize).copied()).collect();
             ear_clip(&pts, &mut tri_buf);
         }
         for t in &tri_buf {
-            let t = if ccw { *t } else { [t[0], t[2], t[1]] };
-            triangles.push([idx[t[0]], idx[t[1]], idx[t[2]]]);
+            let [t0, t1, t2] = *t;
+            let t = if ccw { [t0, t1, t2] } else { [t0, t2, t1] };
+            let vertex = |k: usize| {
+                idx.get(k).copied().ok_or_else(|| {
+                    invalid(&what, format!("triangulation corner {k} outside a polygon of {} corners", idx.len()))
+                })
+            };
+            triangles.push([vertex(t[0])?, vertex(t[1])?, vertex(t[2])?]);
             if let Some(uv) = &uvs {
                 let mut c = [Vec2::ZERO; 3];
                 for (slot, &corner) in c.iter_mut().zip(t.iter()) {
                     let ti = *tex_index.get(start + corner).unwrap_or(&-1);
-                    *slot = uv[check(ti, uv.len(), "texCoordIndex")? as usize];
+                    *slot = *usize::try_from(ti)
+                        .ok()
+                        .and_then(|i| uv.get(i))
+                        .ok_or_else(|| invalid(&what, format!("texCoordIndex {ti} outside 0..{}", uv.len())))?;
                 }
                 corner_uvs.push(c);
             }
@@ -624,8 +636,7 @@ pub fn ear_clip(pts: &[Vec3], out: &mut Vec<[usize; 3]>) {
         return;
     }
     let mut normal = Vec3::ZERO;
-    for k in 0..n {
-        let (a, b) = (pts[k], pts[(k + 1) % n]);
+    for (&a, &b) in pts.iter().zip(pts.iter().cycle().skip(1)) {
         normal += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
     }
     let (u, v) = if normal.length_squared() > 0.0 {
@@ -635,25 +646,25 @@ pub fn ear_clip(pts: &[Vec3], out: &mut Vec<[usize; 3]>) {
     } else {
         (Vec3::X, Vec3::Y)
     };
-    let p2: Vec<Vec2> = pts.iter().map(|p| Vec2::new(p.dot(u), p.dot(v))).collect();
     let cross = |a: Vec2, b: Vec2, c: Vec2| (b - a).perp_dot(c - a);
-    let mut rem: Vec<usize> = (0..n).collect();
+    // Remaining corners: (corner index, position in the polygon plane).
+    let mut rem: Vec<(usize, Vec2)> = pts.iter().map(|p| Vec2::new(p.dot(u), p.dot(v))).enumerate().collect();
     let mut guard = 0;
+    let mut ring = Vec::with_capacity(n + 2);
     while rem.len() > 3 && guard < n * n {
         guard += 1;
-        let m = rem.len();
+        // `ring` is `rem` with its last corner in front and its first at the back, so window k
+        // is (previous, k-th, next) corner of `rem`.
+        ring.clear();
+        ring.extend(rem.last().into_iter().chain(rem.iter()).chain(rem.first()).copied());
         let mut clipped = false;
-        for k in 0..m {
-            let (ia, ib, ic) = (rem[(k + m - 1) % m], rem[k], rem[(k + 1) % m]);
-            let (a, b, c) = (p2[ia], p2[ib], p2[ic]);
+        for (k, w) in ring.windows(3).enumerate() {
+            let &[(ia, a), (ib, b), (ic, c)] = w else { continue };
             if cross(a, b, c) <= 0.0 {
                 continue; // reflex or degenerate corner
             }
-            let inside = rem.iter().any(|&j| {
-                j != ia && j != ib && j != ic && {
-                    let p = p2[j];
-                    cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 && cross(c, a, p) >= 0.0
-                }
+            let inside = rem.iter().any(|&(j, p)| {
+                j != ia && j != ib && j != ic && cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 && cross(c, a, p) >= 0.0
             });
             if !inside {
                 out.push([ia, ib, ic]);
@@ -666,8 +677,12 @@ pub fn ear_clip(pts: &[Vec3], out: &mut Vec<[usize; 3]>) {
             break;
         }
     }
-    for k in 1..rem.len().saturating_sub(1) {
-        out.push([rem[0], rem[k], rem[k + 1]]);
+    if let Some((&(first, _), rest)) = rem.split_first() {
+        for w in rest.windows(2) {
+            if let &[(b, _), (c, _)] = w {
+                out.push([first, b, c]);
+            }
+        }
     }
 }
 

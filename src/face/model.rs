@@ -240,8 +240,8 @@ impl Avatar {
     /// Feature points as the fixed array FAPU measurement takes.
     pub fn feature_point_array(&self) -> [Option<[f32; 3]>; NUM_FEATURE_POINTS] {
         let mut out = [None; NUM_FEATURE_POINTS];
-        for (slot, p) in self.feature_points.iter().enumerate().take(NUM_FEATURE_POINTS) {
-            out[slot] = p.map(|v| v.to_array());
+        for (slot, p) in out.iter_mut().zip(&self.feature_points) {
+            *slot = p.map(|v| v.to_array());
         }
         out
     }

@@ -91,7 +91,8 @@ struct Builder<'a> {
     transform_nodes: HashMap<TransformId, NodeRef>,
 }
 
-/// Avatar as a scene tree.
+/// Avatar as a scene tree. Mesh instances, FaceDefMeshes and FaceDefTransforms that refer to a
+/// geometry or transform the avatar does not have are left out.
 pub fn avatar_to_scene(avatar: &Avatar) -> Scene {
     let mut b = Builder {
         avatar,
@@ -159,25 +160,42 @@ pub fn avatar_to_scene(avatar: &Avatar) -> Scene {
 impl Builder<'_> {
     /// Children of a transform (or the roots): instances and child transforms merged in the
     /// order the loader's pre-order walk would meet them, so ids survive a round trip.
+    /// An instance of a geometry that does not exist is left out.
     fn children_of(&mut self, parent: Option<TransformId>) -> Vec<NodeRef> {
         let a = self.avatar;
-        let insts: Vec<usize> = (0..a.instances.len()).filter(|&i| a.instances[i].parent == parent).collect();
-        let kids: Vec<TransformId> = (0..a.transforms.len()).filter(|&t| a.transforms[t].parent == parent).collect();
+        // (instance index, its geometry)
+        let insts: Vec<(usize, GeometryId)> = a
+            .instances
+            .iter()
+            .enumerate()
+            .filter(|(_, inst)| inst.parent == parent)
+            .map(|(i, inst)| (i, inst.geometry))
+            .collect();
+        let kids: Vec<TransformId> =
+            a.transforms.iter().enumerate().filter(|(_, t)| t.parent == parent).map(|(t, _)| t).collect();
         // Key of a child transform: the first instance in its subtree, else the next sibling's.
         let mut keys = vec![usize::MAX; kids.len()];
-        for j in (0..kids.len()).rev() {
-            keys[j] = self.first_instance(kids[j]).unwrap_or(keys.get(j + 1).copied().unwrap_or(usize::MAX));
+        let mut next_key = usize::MAX;
+        for (key, &kid) in keys.iter_mut().zip(&kids).rev() {
+            next_key = self.first_instance(kid).unwrap_or(next_key);
+            *key = next_key;
         }
-        let (mut i, mut j) = (0, 0);
+        let mut insts = insts.into_iter().peekable();
+        let mut kids = kids.into_iter().zip(keys).peekable();
         let mut out = Vec::new();
-        while i < insts.len() || j < kids.len() {
-            let take_transform = j < kids.len() && (i >= insts.len() || keys[j] <= insts[i]);
+        loop {
+            let take_transform = match (kids.peek(), insts.peek()) {
+                (None, None) => break,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (Some(&(_, key)), Some(&(inst, _))) => key <= inst,
+            };
             if take_transform {
-                out.push(self.transform(kids[j]));
-                j += 1;
-            } else {
-                out.push(self.shape(a.instances[insts[i]].geometry));
-                i += 1;
+                if let Some(node) = kids.next().and_then(|(kid, _)| self.transform(kid)) {
+                    out.push(node);
+                }
+            } else if let Some(node) = insts.next().and_then(|(_, g)| self.shape(g)) {
+                out.push(node);
             }
         }
         out
@@ -203,8 +221,9 @@ impl Builder<'_> {
         false
     }
 
-    fn transform(&mut self, id: TransformId) -> NodeRef {
-        let t = &self.avatar.transforms[id];
+    /// `None` when transform `id` does not exist.
+    fn transform(&mut self, id: TransformId) -> Option<NodeRef> {
+        let t = self.avatar.transforms.get(id)?;
         let mut n = Node::new("Transform");
         if let Some(name) = self.transform_names.get(id).cloned().flatten() {
             n.def = Some(name);
@@ -228,14 +247,15 @@ impl Builder<'_> {
         n.set("children", FieldValue::MFNode(children));
         let r = n.into_ref();
         self.transform_nodes.entry(id).or_insert_with(|| r.clone());
-        r
+        Some(r)
     }
 
-    fn shape(&mut self, g: GeometryId) -> NodeRef {
+    /// `None` when geometry `g` does not exist.
+    fn shape(&mut self, g: GeometryId) -> Option<NodeRef> {
         if let Some(s) = self.shapes.get(&g) {
-            return s.clone();
+            return Some(s.clone());
         }
-        let geom = &self.avatar.geometries[g];
+        let geom = self.avatar.geometries.get(g)?;
         let name = self.names.unique(if geom.name.is_empty() { "mesh" } else { &geom.name });
         let coord_name = self.names.unique(geom.coord_def.as_deref().unwrap_or(&format!("{name}_coord")));
         let s = Node::new("Shape")
@@ -244,7 +264,7 @@ impl Builder<'_> {
             .with("geometry", FieldValue::SFNode(Some(ifs(geom, coord_name))))
             .into_ref();
         self.shapes.insert(g, s.clone());
-        s
+        Some(s)
     }
 
     fn table(&mut self, t: &super::model::FaceDefTable) -> NodeRef {
@@ -254,13 +274,15 @@ impl Builder<'_> {
         let meshes: Vec<NodeRef> = t
             .meshes
             .iter()
-            .map(|m| {
-                Node::new("FaceDefMesh")
-                    .with("faceSceneGraphNode", FieldValue::SFNode(Some(self.shape(m.geometry))))
+            .filter_map(|m| {
+                let shape = self.shape(m.geometry)?;
+                let node = Node::new("FaceDefMesh")
+                    .with("faceSceneGraphNode", FieldValue::SFNode(Some(shape)))
                     .with("intervalBorders", FieldValue::MFInt32(m.interval_borders.clone()))
                     .with("coordIndex", FieldValue::MFInt32(m.coord_index.iter().map(|&c| c as i32).collect()))
                     .with("displacements", FieldValue::MFVec3f(m.displacements.iter().map(|d| v3(*d)).collect()))
-                    .into_ref()
+                    .into_ref();
+                Some(node)
             })
             .collect();
         if !meshes.is_empty() {
@@ -270,7 +292,10 @@ impl Builder<'_> {
         for d in &t.transforms {
             let target = match self.transform_nodes.get(&d.transform) {
                 Some(r) => r.clone(),
-                None => self.transform(d.transform),
+                None => match self.transform(d.transform) {
+                    Some(r) => r,
+                    None => continue,
+                },
             };
             let mut node = Node::new("FaceDefTransform").with("faceSceneGraphNode", FieldValue::SFNode(Some(target)));
             match d.def {
