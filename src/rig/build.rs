@@ -61,8 +61,8 @@ pub fn eval_mesh(mesh: &FaceDefMesh, f: f32, u: f32) -> Vec<Vec3> {
     let Some(zero) = b.iter().position(|&x| x == 0) else { return vec![Vec3::ZERO; mesh.coord_index.len()] };
     // Weight of each interval's slope at f.
     let mut weights = vec![0f32; k];
-    for (j, w) in weights.iter_mut().enumerate() {
-        let (lo, hi) = (b[j] as f32, b[j + 1] as f32);
+    for (j, (w, (&lo, &hi))) in weights.iter_mut().zip(b.iter().zip(b.iter().skip(1))).enumerate() {
+        let (lo, hi) = (lo as f32, hi as f32);
         if j >= zero {
             let lo_clip = lo;
             let hi_clip = if j + 1 == k { f.max(lo) } else { hi };
@@ -102,11 +102,18 @@ impl Sampled {
         let k = self.borders.len().checked_sub(1)?;
         let mut coord_index = Vec::new();
         let mut displacements = Vec::new();
+        let intervals = || self.borders.iter().zip(self.borders.iter().skip(1));
         for (v, disp) in self.rows {
-            let slopes: Vec<Vec3> = (0..k)
-                .map(|j| {
-                    let df = (self.borders[j + 1] - self.borders[j]) as f32 * self.u;
-                    (disp[j + 1] - disp[j]) / df
+            // `disp` has one entry per border (built that way); a shorter row has no slope on
+            // some interval and is dropped rather than misaligning the table.
+            if disp.len() != k + 1 {
+                continue;
+            }
+            let slopes: Vec<Vec3> = intervals()
+                .zip(disp.iter().zip(disp.iter().skip(1)))
+                .map(|((&b0, &b1), (&d0, &d1))| {
+                    let df = (b1 - b0) as f32 * self.u;
+                    (d1 - d0) / df
                 })
                 .collect();
             if slopes.iter().all(|s| s.length() * self.u < MIN_WEIGHT * self.u) {
@@ -202,8 +209,8 @@ fn interp(samples: &[(f32, f32)], x: f32) -> f32 {
 pub fn boundary_loops(g: &Geometry) -> Vec<Vec<u32>> {
     let mut count: BTreeMap<(u32, u32), u32> = BTreeMap::new();
     for t in &g.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
+        let &[t0, t1, t2] = t;
+        for (a, b) in [(t0, t1), (t1, t2), (t2, t0)] {
             *count.entry((a.min(b), a.max(b))).or_default() += 1;
         }
     }
@@ -248,9 +255,29 @@ fn bounds(geos: &[&Geometry]) -> Option<(Vec3, Vec3)> {
     lo.x.is_finite().then(|| ((lo + hi) * 0.5, (hi - lo) * 0.5))
 }
 
+/// Position of vertex `v` of `geo`, or an error naming it.
+fn vertex(geo: &Geometry, v: u32) -> Result<Vec3, String> {
+    geo.positions
+        .get(v as usize)
+        .copied()
+        .ok_or_else(|| format!("vertex {v} outside mesh {} of {} vertices", geo.name, geo.positions.len()))
+}
+
+/// The left (`left`) or right member of a per-eye pair.
+fn eye_side<T>(pair: &[T; 2], left: bool) -> &T {
+    let [l, r] = pair;
+    if left {
+        l
+    } else {
+        r
+    }
+}
+
 /// Everything the per-FAP builders need.
 struct Ctx<'a> {
     geos: &'a [Geometry],
+    /// `geos[setup.skin]`.
+    skin_geo: &'a Geometry,
     setup: &'a RigSetup,
     frame: FaceFrame,
     fapu: Fapu,
@@ -281,7 +308,12 @@ struct Built {
 
 impl Ctx<'_> {
     fn skin(&self) -> &Geometry {
-        &self.geos[self.setup.skin]
+        self.skin_geo
+    }
+
+    /// Geometry `g`, or an error naming it.
+    fn geo(&self, g: usize) -> Result<&Geometry, String> {
+        self.geos.get(g).ok_or_else(|| format!("mesh {g} does not exist ({} meshes)", self.geos.len()))
     }
 
     fn es0(&self) -> f32 {
@@ -375,7 +407,7 @@ impl Ctx<'_> {
                 let allowed = |v: u32| self.labels.get(v as usize).is_some_and(|l| regions.contains(l));
                 let a = self.anchor(id, skin, &allowed).ok_or(format!("no vertex of {regions:?} near {id}"))?;
                 let geo = self.skin();
-                let centre = geo.positions[a as usize];
+                let centre = vertex(geo, a)?;
                 if !allowed(a) {
                     return Err(format!("feature point {id} lies outside its regions {regions:?}"));
                 }
@@ -436,16 +468,17 @@ impl Ctx<'_> {
                         note: "jaw translation with the jaw weights".into(),
                     });
                 }
-                let chin = self.skin().positions[a as usize];
+                let chin = vertex(self.skin(), a)?;
                 let pivot = self.jaw_pivot;
                 for (g, w) in jaw {
-                    let geo = &self.geos[g];
+                    let geo = self.geo(g)?;
+                    // `jaw_weights` lists the vertices of `geo` by their own indices.
                     let rows: Vec<(u32, Vec<Vec3>)> = w
                         .into_iter()
                         .filter(|(_, x)| *x > MIN_WEIGHT)
-                        .map(|(v, x)| {
+                        .filter_map(|(v, x)| {
                             let x = if g == skin { (x / wa).min(1.0) } else { x };
-                            let p = geo.positions[v as usize];
+                            let p = *geo.positions.get(v as usize)?;
                             let disp = borders
                                 .iter()
                                 .map(|&b| {
@@ -453,7 +486,7 @@ impl Ctx<'_> {
                                     rotate_x(p, pivot, x * ang) - p
                                 })
                                 .collect();
-                            (v, disp)
+                            Some((v, disp))
                         })
                         .collect();
                     meshes.extend(Sampled { geometry: g, borders: borders.clone(), u, rows }.into_mesh());
@@ -471,10 +504,9 @@ impl Ctx<'_> {
             }
             Kind::Eyelid { upper, left } => {
                 let id = need_fp(info.feature_point)?;
-                let side = usize::from(!left);
-                let eye = self.frame.eyes[side].ok_or("eye corner points missing")?;
-                let ball = self.eyeballs[side].ok_or("no eyeball")?;
-                let contour = self.contours[side].as_ref().ok_or("no eye contour")?;
+                let eye = eye_side(&self.frame.eyes, left).ok_or("eye corner points missing")?;
+                let ball = eye_side(&self.eyeballs, left).ok_or("no eyeball")?;
+                let contour = eye_side(&self.contours, left).as_ref().ok_or("no eye contour")?;
                 let region = match (upper, left) {
                     (true, true) => Region::UpperEyelidLeft,
                     (true, false) => Region::UpperEyelidRight,
@@ -487,7 +519,7 @@ impl Ctx<'_> {
                     return Err(format!("feature point {id} lies outside region {}", region.name()));
                 }
                 let geo = self.skin();
-                let fpp = geo.positions[a as usize];
+                let fpp = vertex(geo, a)?;
                 let need = |x: f32| -> f32 {
                     if x < contour.x_range.0 || x > contour.x_range.1 {
                         return 0.0;
@@ -541,9 +573,9 @@ impl Ctx<'_> {
             Kind::TongueTip | Kind::TongueBody | Kind::TongueRoll => {
                 let id = need_fp(info.feature_point)?;
                 let &g = self.setup.part(PartRole::Tongue).first().ok_or("no tongue mesh")?;
-                let geo = &self.geos[g];
+                let geo = self.geo(g)?;
                 let a = self.anchor(id, g, &|_| true).ok_or("empty tongue mesh")?;
-                let pa = geo.positions[a as usize];
+                let pa = vertex(geo, a)?;
                 let (lo_z, hi_z) =
                     geo.positions.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| (l.min(p.z), h.max(p.z)));
                 let len = (hi_z - lo_z).max(1e-6);
@@ -593,14 +625,13 @@ impl Ctx<'_> {
             Kind::Pupil { left } => {
                 let id = need_fp(info.feature_point)?;
                 let role = if left { PartRole::LeftEye } else { PartRole::RightEye };
-                let g = self
+                let (g, geo) = self
                     .setup
                     .part(role)
                     .iter()
-                    .copied()
-                    .find(|&g| self.geos[g].name.to_ascii_lowercase().contains("pupil"))
+                    .filter_map(|&g| self.geos.get(g).map(|geo| (g, geo)))
+                    .find(|(_, geo)| geo.name.to_ascii_lowercase().contains("pupil"))
                     .ok_or("no pupil mesh (a part mesh whose name contains 'pupil')")?;
-                let geo = &self.geos[g];
                 let n = geo.positions.len().max(1) as f32;
                 let c = geo.positions.iter().copied().sum::<Vec3>() / n;
                 let rim = geo.positions.iter().map(|p| (*p - c).truncate().length()).fold(0.0, f32::max).max(1e-6);
@@ -666,7 +697,7 @@ impl Ctx<'_> {
 
     fn eye_transform(&self, left: bool) -> Option<usize> {
         let role = if left { PartRole::LeftEye } else { PartRole::RightEye };
-        if self.setup.part(role).is_empty() || self.eyeballs[usize::from(!left)].is_none() {
+        if self.setup.part(role).is_empty() || eye_side(&self.eyeballs, left).is_none() {
             return None;
         }
         // Transform 0 is the head; the eyes follow when present.
@@ -741,8 +772,8 @@ pub fn rig(geometries: Vec<Geometry>, file: &PointsFile) -> Result<RigOutput, Ri
     let setup = resolve(file, &geometries)?;
     let frame = FaceFrame::new(&setup)?;
     let mut fp_array = [None; NUM_FEATURE_POINTS];
-    for (slot, p) in setup.points.iter().enumerate() {
-        fp_array[slot] = p.map(|p| p.position.to_array());
+    for (slot, p) in fp_array.iter_mut().zip(&setup.points) {
+        *slot = p.map(|p| p.position.to_array());
     }
     let fapu = Fapu::from_feature_points(&fp_array).map_err(|e| RigError::Setup(e.to_string()))?;
     let skin = geometries.get(setup.skin).ok_or_else(|| RigError::Setup("no skin mesh".into()))?;
@@ -752,14 +783,17 @@ pub fn rig(geometries: Vec<Geometry>, file: &PointsFile) -> Result<RigOutput, Ri
         eyeball_for(&geometries, &setup, false, frame.eyes[1].as_ref()),
     ];
     let loops = boundary_loops(skin);
-    let contours = [0, 1].map(|k| match (frame.eyes[k].as_ref(), eyeballs[k].as_ref()) {
+    let contour = |eye: Option<&EyeFrame>, ball: Option<&Eyeball>| match (eye, ball) {
         (Some(e), Some(b)) => Some(contour_for(skin, &loops, e, b)),
         _ => None,
-    });
+    };
+    let contours =
+        [contour(frame.eyes[0].as_ref(), eyeballs[0].as_ref()), contour(frame.eyes[1].as_ref(), eyeballs[1].as_ref())];
     let chin = setup.pos(fp(2, 1)).unwrap_or(Vec3::new(frame.mouth_cx, frame.nose_bottom_y - frame.es0, 0.0));
     let drop = frame.nose_bottom_y - chin.y;
     let jaw_pivot = Vec3::new(frame.mouth_cx, frame.nose_bottom_y, chin.z - JAW_PIVOT_BACK * drop);
-    let ctx = Ctx { geos: &geometries, setup: &setup, frame, fapu, labels, eyeballs, contours, jaw_pivot };
+    let ctx =
+        Ctx { geos: &geometries, skin_geo: skin, setup: &setup, frame, fapu, labels, eyeballs, contours, jaw_pivot };
 
     // Transforms: head (centre 7.1), then the eyes present.
     let mut transforms = vec![TransformNode {
@@ -768,11 +802,11 @@ pub fn rig(geometries: Vec<Geometry>, file: &PointsFile) -> Result<RigOutput, Ri
         ..TransformNode::default()
     }];
     let mut eye_t: [Option<usize>; 2] = [None, None];
-    for (k, (role, name)) in
-        [(PartRole::LeftEye, "LEFT_EYE"), (PartRole::RightEye, "RIGHT_EYE")].into_iter().enumerate()
+    for ((slot, ball), (role, name)) in
+        eye_t.iter_mut().zip(ctx.eyeballs).zip([(PartRole::LeftEye, "LEFT_EYE"), (PartRole::RightEye, "RIGHT_EYE")])
     {
-        if let (false, Some(ball)) = (setup.part(role).is_empty(), ctx.eyeballs[k]) {
-            eye_t[k] = Some(transforms.len());
+        if let (false, Some(ball)) = (setup.part(role).is_empty(), ball) {
+            *slot = Some(transforms.len());
             transforms.push(TransformNode {
                 name: Some(name.into()),
                 parent: Some(HEAD_TRANSFORM),
@@ -822,7 +856,11 @@ pub fn rig(geometries: Vec<Geometry>, file: &PointsFile) -> Result<RigOutput, Ri
                 rep.status = Status::Rigged;
                 rep.note = b.note;
                 rep.borders = b.borders;
-                rep.anchor = b.anchor.map(|(g, v)| Anchor { mesh: geometries[g].name.clone(), geometry: g, vertex: v });
+                rep.anchor = b.anchor.map(|(g, v)| Anchor {
+                    mesh: geometries.get(g).map(|m| m.name.clone()).unwrap_or_default(),
+                    geometry: g,
+                    vertex: v,
+                });
                 for m in &b.meshes {
                     rep.meshes.push(mesh_report(&ctx, &geometries, m));
                     for f in [typical as f32, -(typical as f32)] {

@@ -291,13 +291,15 @@ pub fn build(
         let Some(meshes) = low.get(&f) else { continue };
         let u = fapu.size(unit_of(f)) as f32;
         for m in meshes {
-            for (b, &border) in HIGH_LEVEL_BORDERS.iter().enumerate() {
-                let fv = value as f32 * border as f32 / FULL as f32;
-                let d = eval_mesh(m, fv, u);
-                let per_geo = acc.entry(m.geometry).or_default();
-                for (k, &v) in m.coord_index.iter().enumerate() {
+            // Displacements at each border, parallel to `m.coord_index`.
+            let at_borders =
+                HIGH_LEVEL_BORDERS.map(|border| eval_mesh(m, value as f32 * border as f32 / FULL as f32, u));
+            let per_geo = acc.entry(m.geometry).or_default();
+            for (k, &v) in m.coord_index.iter().enumerate() {
+                let sums = per_geo.entry(v).or_insert([Vec3::ZERO; 4]);
+                for (sum, d) in sums.iter_mut().zip(&at_borders) {
                     if let Some(dv) = d.get(k) {
-                        per_geo.entry(v).or_insert([Vec3::ZERO; 4])[b] += *dv;
+                        *sum += *dv;
                     }
                 }
             }
@@ -312,9 +314,9 @@ pub fn build(
                 continue;
             }
             coord_index.push(v);
-            for j in 0..3 {
-                let df = (HIGH_LEVEL_BORDERS[j + 1] - HIGH_LEVEL_BORDERS[j]) as f32;
-                displacements.push((d[j + 1] - d[j]) / df);
+            let intervals = HIGH_LEVEL_BORDERS.iter().zip(HIGH_LEVEL_BORDERS.iter().skip(1));
+            for ((&b0, &b1), (&d0, &d1)) in intervals.zip(d.iter().zip(d.iter().skip(1))) {
+                displacements.push((d1 - d0) / (b1 - b0) as f32);
             }
         }
         if !coord_index.is_empty() {

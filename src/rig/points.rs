@@ -169,8 +169,10 @@ pub fn resolve(file: &PointsFile, geometries: &[Geometry]) -> Result<RigSetup, R
             .ok_or_else(|| RigError::Setup(format!("'{label}' is not an MPEG-4 feature point (2.1 .. 11.6)")))?;
         let Some(r) = r else { continue };
         let vertex = |g: usize, v: u32| -> Result<ResolvedPoint, RigError> {
-            let p = geometries.get(g).and_then(|geo| geo.positions.get(v as usize)).copied().ok_or_else(|| {
-                RigError::Setup(format!("point {label}: vertex {v} out of range of mesh '{}'", geometries[g].name))
+            let geo =
+                geometries.get(g).ok_or_else(|| RigError::Setup(format!("point {label}: mesh {g} does not exist")))?;
+            let p = geo.positions.get(v as usize).copied().ok_or_else(|| {
+                RigError::Setup(format!("point {label}: vertex {v} out of range of mesh '{}'", geo.name))
             })?;
             Ok(ResolvedPoint { position: p, vertex: Some((g, v)) })
         };
@@ -184,8 +186,8 @@ pub fn resolve(file: &PointsFile, geometries: &[Geometry]) -> Result<RigSetup, R
                 ResolvedPoint { position: Vec3::from_array(*c), vertex: None }
             }
         };
-        if let Some(slot) = id.slot() {
-            points[slot] = Some(resolved);
+        if let Some(slot) = id.slot().and_then(|s| points.get_mut(s)) {
+            *slot = Some(resolved);
         }
     }
     Ok(RigSetup { skin, parts, points })

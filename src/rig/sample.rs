@@ -82,26 +82,33 @@ fn open_hole(tris: &mut Vec<[u32; 3]>, upper: &[u32], lower: &[u32]) {
 
 /// One level of midpoint subdivision; original vertices keep their indices, edge midpoints
 /// are appended in order of first use.
-fn subdivide(positions: &mut Vec<Vec3>, tris: &[[u32; 3]]) -> Vec<[u32; 3]> {
+fn subdivide(positions: &mut Vec<Vec3>, tris: &[[u32; 3]]) -> Result<Vec<[u32; 3]>, RigError> {
     let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
     let mut out = Vec::with_capacity(tris.len() * 4);
-    for t in tris {
-        let mut m = [0u32; 3];
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
+    for &[t0, t1, t2] in tris {
+        let mut midpoint = |a: u32, b: u32| -> Result<u32, RigError> {
             let key = (a.min(b), a.max(b));
-            m[k] = *mid.entry(key).or_insert_with(|| {
-                let p = (positions[a as usize] + positions[b as usize]) * 0.5;
-                positions.push(p);
-                (positions.len() - 1) as u32
-            });
-        }
-        out.push([t[0], m[0], m[2]]);
-        out.push([t[1], m[1], m[0]]);
-        out.push([t[2], m[2], m[1]]);
+            if let Some(&m) = mid.get(&key) {
+                return Ok(m);
+            }
+            let (Some(&pa), Some(&pb)) = (positions.get(a as usize), positions.get(b as usize)) else {
+                return Err(RigError::Setup(format!(
+                    "sample skin: triangle edge {a}-{b} outside its {} vertices",
+                    positions.len()
+                )));
+            };
+            positions.push((pa + pb) * 0.5);
+            let m = (positions.len() - 1) as u32;
+            mid.insert(key, m);
+            Ok(m)
+        };
+        let m = [midpoint(t0, t1)?, midpoint(t1, t2)?, midpoint(t2, t0)?];
+        out.push([t0, m[0], m[2]]);
+        out.push([t1, m[1], m[0]]);
+        out.push([t2, m[2], m[1]]);
         out.push([m[0], m[1], m[2]]);
     }
-    out
+    Ok(out)
 }
 
 /// Ordered boundary loops (via the rig's helper) of a vertex/triangle set.
@@ -113,8 +120,13 @@ fn loops(positions: &[Vec3], tris: &[[u32; 3]]) -> Vec<Vec<u32>> {
 /// Orient a strip's triangles so their normals point away from `inside`.
 fn orient(positions: &[Vec3], tris: &mut [[u32; 3]], inside: Vec3) {
     let mut score = 0.0;
-    for t in tris.iter() {
-        let [a, b, c] = t.map(|i| positions[i as usize]);
+    for &[i, j, k] in tris.iter() {
+        // The strips are built over `positions`; a corner outside it would add nothing.
+        let (Some(&a), Some(&b), Some(&c)) =
+            (positions.get(i as usize), positions.get(j as usize), positions.get(k as usize))
+        else {
+            continue;
+        };
         score += (b - a).cross(c - a).dot((a + b + c) / 3.0 - inside);
     }
     if score < 0.0 {
@@ -133,17 +145,19 @@ fn cap_rings(positions: &mut Vec<Vec3>, rim: &[u32], rings: &[Vec<Vec3>], pole: 
         let start = positions.len() as u32;
         positions.extend_from_slice(ring);
         let cur: Vec<u32> = (0..n as u32).map(|i| start + i).collect();
-        for i in 0..n {
-            let j = (i + 1) % n;
-            tris.push([prev[i], prev[j], cur[j]]);
-            tris.push([prev[i], cur[j], cur[i]]);
+        // (i, i + 1 mod n) of the previous and the current ring.
+        let prev_edges = prev.iter().zip(prev.iter().cycle().skip(1));
+        let cur_edges = cur.iter().zip(cur.iter().cycle().skip(1));
+        for ((&pi, &pj), (&ci, &cj)) in prev_edges.zip(cur_edges) {
+            tris.push([pi, pj, cj]);
+            tris.push([pi, cj, ci]);
         }
         prev = cur;
     }
     positions.push(pole);
     let p = (positions.len() - 1) as u32;
-    for i in 0..n {
-        tris.push([prev[i], prev[(i + 1) % n], p]);
+    for (&a, &b) in prev.iter().zip(prev.iter().cycle().skip(1)) {
+        tris.push([a, b, p]);
     }
     tris
 }
@@ -242,7 +256,7 @@ fn teeth(front: Vec3, w: f32, d: f32, y0: f32, y1: f32, thick: f32) -> (Vec<Vec3
     }
     // Close the ends with fans around the section centre.
     for s in [0, SEG] {
-        let c: Vec3 = (0..n).map(|k| p[(s * n + k) as usize]).sum::<Vec3>() / n as f32;
+        let c: Vec3 = p.iter().skip((s * n) as usize).take(n as usize).copied().sum::<Vec3>() / n as f32;
         p.push(c);
         let ci = (p.len() - 1) as u32;
         for k in 0..n {
@@ -295,13 +309,17 @@ pub fn build_head(spec_path: &Path) -> Result<SampleHead, RigError> {
     open_hole(&mut tris, &spec.left_eye_upper, &spec.left_eye_lower);
     open_hole(&mut tris, &spec.right_eye_upper, &spec.right_eye_lower);
     for _ in 0..spec.subdivisions.min(2) {
-        tris = subdivide(&mut pos, &tris);
+        tris = subdivide(&mut pos, &tris)?;
     }
     let base = pos.clone();
-    let lm = |i: u32| base[i as usize];
+    let lm = |i: u32| -> Result<Vec3, RigError> {
+        base.get(i as usize)
+            .copied()
+            .ok_or_else(|| RigError::Setup(format!("sample skin: vertex {i} outside its {} vertices", base.len())))
+    };
     let get_pt = |label: &str| -> Result<Vec3, RigError> {
         match points.points.get(label) {
-            Some(Some(PointRef::SkinVertex(v))) if *v < n_mask => Ok(lm(*v)),
+            Some(Some(PointRef::SkinVertex(v))) if *v < n_mask => lm(*v),
             _ => Err(RigError::Setup(format!("sample points: {label} must be a mask landmark index"))),
         }
     };
@@ -310,9 +328,10 @@ pub fn build_head(spec_path: &Path) -> Result<SampleHead, RigError> {
     let bl = loops(&pos, &tris);
     let outer =
         bl.iter().max_by_key(|l| l.len()).cloned().ok_or_else(|| RigError::Setup("mask has no boundary".into()))?;
-    let half_w = outer.iter().map(|&v| lm(v).x.abs()).fold(0.0, f32::max);
-    let top = outer.iter().map(|&v| lm(v).y).fold(f32::NEG_INFINITY, f32::max);
-    let bottom = outer.iter().map(|&v| lm(v).y).fold(f32::INFINITY, f32::min);
+    let outer_pts: Vec<Vec3> = outer.iter().map(|&v| lm(v)).collect::<Result<_, _>>()?;
+    let half_w = outer_pts.iter().map(|p| p.x.abs()).fold(0.0, f32::max);
+    let top = outer_pts.iter().map(|p| p.y).fold(f32::NEG_INFINITY, f32::max);
+    let bottom = outer_pts.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
     let centre = Vec3::new(0.0, 0.5 * (top + bottom) + 0.1 * (top - bottom), -0.35 * half_w);
     let axes = Vec3::new(half_w * 1.04, 0.62 * (top - bottom), 1.25 * half_w);
     let ell_r = |u: Vec3| 1.0 / ((u.x / axes.x).powi(2) + (u.y / axes.y).powi(2) + (u.z / axes.z).powi(2)).sqrt();
@@ -320,10 +339,10 @@ pub fn build_head(spec_path: &Path) -> Result<SampleHead, RigError> {
     let mut rings = Vec::new();
     for k in 1..=RINGS {
         let t = k as f32 / (RINGS + 1) as f32;
-        let ring: Vec<Vec3> = outer
+        let ring: Vec<Vec3> = outer_pts
             .iter()
-            .map(|&v| {
-                let d = lm(v) - centre;
+            .map(|&q| {
+                let d = q - centre;
                 let dir = slerp(d.normalize_or_zero(), -Vec3::Z, t);
                 let s = super::build::smoothstep(0.0, 0.35, t);
                 let r = d.length() * (1.0 - s) + ell_r(dir) * s;
@@ -344,14 +363,11 @@ pub fn build_head(spec_path: &Path) -> Result<SampleHead, RigError> {
     let mut parts: BTreeMap<PartRole, OneOrMany> = BTreeMap::new();
     let irisd0 = get_pt("3.1")?.y - get_pt("3.3")?.y;
     let mut pupils = [Vec3::ZERO; 2];
-    for (k, (up, lo, prefix, role)) in [
+    for (pupil, (up, lo, prefix, role)) in pupils.iter_mut().zip([
         (&spec.left_eye_upper, &spec.left_eye_lower, "l", PartRole::LeftEye),
         (&spec.right_eye_upper, &spec.right_eye_lower, "r", PartRole::RightEye),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let ring: Vec<Vec3> = up.iter().chain(lo.iter()).map(|&v| lm(v)).collect();
+    ]) {
+        let ring: Vec<Vec3> = up.iter().chain(lo.iter()).map(|&v| lm(v)).collect::<Result<_, _>>()?;
         let (mut lo_b, mut hi_b) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for p in &ring {
             lo_b = lo_b.min(*p);
@@ -376,7 +392,7 @@ pub fn build_head(spec_path: &Path) -> Result<SampleHead, RigError> {
         geos.push(geometry(&format!("{prefix}_iris"), ip, it, material([0.26, 0.42, 0.55], 0.6, 0.5)));
         let (pp, pt) = cap(c, radius * 1.008, (iris_r / 3.0 / radius).clamp(0.0, 1.0).asin(), 3, 32);
         geos.push(geometry(&format!("{prefix}_pupil"), pp, pt, material([0.02, 0.02, 0.02], 0.8, 0.6)));
-        pupils[k] = c + Vec3::Z * radius * 1.008;
+        *pupil = c + Vec3::Z * radius * 1.008;
         parts.insert(
             role,
             OneOrMany::Many(vec![format!("{prefix}_eye"), format!("{prefix}_iris"), format!("{prefix}_pupil")]),
@@ -412,8 +428,11 @@ pub fn build_head(spec_path: &Path) -> Result<SampleHead, RigError> {
     // Cavity: a pouch from a rim just inside the inner lips back into the head.
     let rim_ids: Vec<u32> =
         spec.inner_lip_upper.iter().chain(spec.inner_lip_lower.iter().rev().skip(1)).copied().collect();
-    let rim: Vec<Vec3> =
-        rim_ids.iter().take(rim_ids.len().saturating_sub(1)).map(|&v| lm(v) - Vec3::Z * 0.06 * corner).collect();
+    let rim: Vec<Vec3> = rim_ids
+        .iter()
+        .take(rim_ids.len().saturating_sub(1))
+        .map(|&v| Ok(lm(v)? - Vec3::Z * 0.06 * corner))
+        .collect::<Result<_, RigError>>()?;
     let m = rim.iter().copied().sum::<Vec3>() / rim.len().max(1) as f32;
     let depth = 2.6 * corner;
     let mut cav = rim.clone();
