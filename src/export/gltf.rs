@@ -23,7 +23,7 @@ use std::path::Path;
 use glam::{Vec2, Vec3};
 use serde_json::{json, Value};
 
-use super::ExportError;
+use super::{check_times, joint_frames, moving_meshes, ExportError};
 use crate::face::{Avatar, Pose};
 
 /// glTF component types and buffer targets (glTF 2.0 §5.1, §5.11).
@@ -89,6 +89,14 @@ pub struct TimedPose {
     pub pose: Pose,
 }
 
+/// Set `key` of a JSON object to `value` (every value this module sets keys on is built as an
+/// object by `json!({...})`).
+fn set(v: &mut Value, key: &str, value: Value) {
+    if let Some(obj) = v.as_object_mut() {
+        obj.insert(key.to_string(), value);
+    }
+}
+
 /// The binary buffer being filled.
 #[derive(Default)]
 struct Bin {
@@ -110,7 +118,7 @@ impl Bin {
         self.data.extend_from_slice(bytes);
         let mut v = json!({ "buffer": 0, "byteOffset": offset, "byteLength": bytes.len() });
         if let Some(t) = target {
-            v["target"] = json!(t);
+            set(&mut v, "target", json!(t));
         }
         self.views.push(v);
         self.views.len() - 1
@@ -144,8 +152,8 @@ impl Bin {
         if with_bounds {
             let lo = values.iter().copied().fold(f32::INFINITY, f32::min);
             let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-            a["min"] = json!([lo]);
-            a["max"] = json!([hi]);
+            set(&mut a, "min", json!([lo]));
+            set(&mut a, "max", json!([hi]));
         }
         self.accessor(a)
     }
@@ -173,11 +181,12 @@ impl Bin {
             let val: Vec<u8> = moved.iter().flat_map(|m| m.1.to_array()).flat_map(f32::to_le_bytes).collect();
             let iv = self.view(&idx, None);
             let vv = self.view(&val, None);
-            a["sparse"] = json!({
+            let sparse = json!({
                 "count": moved.len(),
                 "indices": { "bufferView": iv, "componentType": UNSIGNED_INT },
                 "values": { "bufferView": vv }
             });
+            set(&mut a, "sparse", sparse);
         }
         self.accessor(a)
     }
@@ -221,13 +230,13 @@ fn unwrap_vertices(triangles: &[[u32; 3]], corner_uvs: Option<&Vec<[Vec2; 3]>>, 
                 if !t.iter().all(|&i| (i as usize) < vertex_count) {
                     continue;
                 }
-                for k in 0..3 {
+                for (&vertex, corner) in t.iter().zip(c) {
                     // glTF puts t = 0 at the top of the image, VRML at the bottom.
-                    let uv = Vec2::new(c[k].x, 1.0 - c[k].y);
-                    let key = (t[k], uv.x.to_bits(), uv.y.to_bits());
+                    let uv = Vec2::new(corner.x, 1.0 - corner.y);
+                    let key = (vertex, uv.x.to_bits(), uv.y.to_bits());
                     let next = source.len() as u32;
                     let id = *map.entry(key).or_insert_with(|| {
-                        source.push(t[k]);
+                        source.push(vertex);
                         uvs.push(if uv.is_finite() { uv } else { Vec2::ZERO });
                         next
                     });
@@ -246,11 +255,12 @@ pub(crate) fn select_keyframes(frames: &[Vec<Vec3>], tol: f32, max: usize) -> Ve
     if n <= max.max(2) {
         return (0..n).collect();
     }
+    // Frame indices below are keys or frames between keys, all in 0..n.
     let error = |a: usize, b: usize, f: usize| -> f32 {
+        let (Some(pf), Some(pa), Some(pb)) = (frames.get(f), frames.get(a), frames.get(b)) else { return 0.0 };
         let t = (f - a) as f32 / (b - a) as f32;
-        frames[f]
-            .iter()
-            .zip(frames[a].iter().zip(&frames[b]))
+        pf.iter()
+            .zip(pa.iter().zip(pb))
             .map(|(p, (pa, pb))| (*p - pa.lerp(*pb, t)).length_squared())
             .fold(0.0, f32::max)
             .sqrt()
@@ -273,7 +283,8 @@ pub(crate) fn select_keyframes(frames: &[Vec<Vec3>], tol: f32, max: usize) -> Ve
             break;
         }
         keys.insert(s + 1, f);
-        let (a, b) = (keys[s], keys[s + 2]);
+        // Segment s was [keys[s], keys[s + 1]] before the insertion.
+        let (Some(&a), Some(&b)) = (keys.get(s), keys.get(s + 2)) else { break };
         seg_worst.splice(s..s + 1, [worst(a, f), worst(f, b)]);
     }
     keys
@@ -287,11 +298,7 @@ pub fn glb_bytes(
     images: &[Option<EmbeddedImage>],
     opts: &GltfOptions,
 ) -> Result<Vec<u8>, ExportError> {
-    for (i, w) in frames.windows(2).enumerate() {
-        if !(w[1].time > w[0].time) {
-            return Err(ExportError::BadTimes { index: i + 1 });
-        }
-    }
+    check_times(frames)?;
     let mut bin = Bin::default();
     let mut nodes = Vec::new();
     let mut meshes = Vec::new();
@@ -301,30 +308,13 @@ pub fn glb_bytes(
     let mut material_of_geometry: HashMap<usize, usize> = HashMap::new();
 
     // Which meshes move, and the keyframes (chosen on all of them jointly).
-    let moving: Vec<usize> = (0..neutral.meshes.len())
-        .filter(|&m| {
-            frames.iter().any(|f| f.pose.meshes.get(m).is_some_and(|pm| pm.positions != neutral.meshes[m].positions))
-        })
-        .collect();
+    let moving = moving_meshes(neutral, frames);
     let diag = crate::render::pose_bounds(neutral).map(|(lo, hi)| (hi - lo).length()).unwrap_or(1.0);
     let tol = opts.tolerance.unwrap_or(diag * 1e-3);
     let keys = if moving.is_empty() || frames.is_empty() {
         Vec::new()
     } else {
-        let joint: Vec<Vec<Vec3>> = frames
-            .iter()
-            .map(|f| {
-                moving
-                    .iter()
-                    .flat_map(|&m| {
-                        let base = &neutral.meshes[m].positions;
-                        let cur = f.pose.meshes.get(m).map(|pm| pm.positions.as_slice()).unwrap_or(&[]);
-                        (0..base.len()).map(move |v| cur.get(v).copied().unwrap_or(base[v]))
-                    })
-                    .collect()
-            })
-            .collect();
-        select_keyframes(&joint, tol, opts.max_targets.max(1))
+        select_keyframes(&joint_frames(neutral, frames, &moving), tol, opts.max_targets.max(1))
     };
 
     for (m, pm) in neutral.meshes.iter().enumerate() {
@@ -335,7 +325,9 @@ pub fn glb_bytes(
         if uw.indices.is_empty() {
             continue;
         }
-        let positions: Vec<Vec3> = uw.source.iter().map(|&s| finite(pm.positions[s as usize])).collect();
+        // Neutral position of unwrapped vertex source `s` (< vcount <= pm.positions.len()).
+        let neutral_at = |s: u32| pm.positions.get(s as usize).copied().unwrap_or(Vec3::ZERO);
+        let positions: Vec<Vec3> = uw.source.iter().map(|&s| finite(neutral_at(s))).collect();
         let normals: Vec<Vec3> = uw
             .source
             .iter()
@@ -345,7 +337,7 @@ pub fn glb_bytes(
         let nrm_acc = bin.vec3s(&normals, Some(ARRAY_BUFFER));
         let mut attributes = json!({ "POSITION": pos_acc, "NORMAL": nrm_acc });
         if let Some(uvs) = &uw.uvs {
-            attributes["TEXCOORD_0"] = json!(bin.vec2s(uvs));
+            set(&mut attributes, "TEXCOORD_0", json!(bin.vec2s(uvs)));
         }
         let idx_acc = bin.indices(&uw.indices);
         let material = match material_of_geometry.get(&pm.geometry) {
@@ -371,25 +363,27 @@ pub fn glb_bytes(
             let targets: Vec<Value> = keys
                 .iter()
                 .map(|&k| {
-                    let cur = frames[k].pose.meshes.get(m).map(|p| p.positions.as_slice()).unwrap_or(&[]);
+                    let cur =
+                        frames.get(k).and_then(|f| f.pose.meshes.get(m)).map(|p| p.positions.as_slice()).unwrap_or(&[]);
                     let moved: Vec<(u32, Vec3)> = uw
                         .source
                         .iter()
                         .enumerate()
                         .filter_map(|(gv, &s)| {
-                            let d = finite(cur.get(s as usize).copied().unwrap_or(pm.positions[s as usize]))
-                                - finite(pm.positions[s as usize]);
+                            let base = neutral_at(s);
+                            let d = finite(cur.get(s as usize).copied().unwrap_or(base)) - finite(base);
                             (d.abs().max_element() > eps).then_some((gv as u32, d))
                         })
                         .collect();
                     json!({ "POSITION": bin.sparse_delta(positions.len(), &moved) })
                 })
                 .collect();
-            primitive["targets"] = json!(targets);
-            mesh["weights"] = json!(vec![0.0; keys.len()]);
-            mesh["extras"] = json!({ "targetNames": keys.iter().map(|&k| format!("frame{k}")).collect::<Vec<_>>() });
+            set(&mut primitive, "targets", json!(targets));
+            set(&mut mesh, "weights", json!(vec![0.0; keys.len()]));
+            let names: Vec<String> = keys.iter().map(|&k| format!("frame{k}")).collect();
+            set(&mut mesh, "extras", json!({ "targetNames": names }));
         }
-        mesh["primitives"] = json!([primitive]);
+        set(&mut mesh, "primitives", json!([primitive]));
         meshes.push(mesh);
         nodes.push(json!({ "name": geo.name, "mesh": meshes.len() - 1 }));
     }
@@ -403,37 +397,41 @@ pub fn glb_bytes(
         "materials": materials,
     });
     if !textures.is_empty() {
-        root["textures"] = json!(textures);
-        root["images"] = json!(gl_images);
+        set(&mut root, "textures", json!(textures));
+        set(&mut root, "images", json!(gl_images));
         // REPEAT (10497) in both directions, as VRML's repeatS/repeatT default.
-        root["samplers"] = json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]);
+        let sampler = json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]);
+        set(&mut root, "samplers", sampler);
     }
-    let animated_nodes: Vec<usize> = root["meshes"]
-        .as_array()
+    let animated_nodes: Vec<usize> = root
+        .get("meshes")
+        .and_then(Value::as_array)
         .map(|ms| ms.iter().enumerate().filter(|(_, m)| m.get("weights").is_some()).map(|(i, _)| i).collect())
         .unwrap_or_default();
     if !animated_nodes.is_empty() && !keys.is_empty() {
-        let times: Vec<f32> = keys.iter().map(|&k| frames[k].time).collect();
+        // Keys are frame indices (select_keyframes picks them in 0..frames.len()).
+        let times: Vec<f32> = keys.iter().filter_map(|&k| frames.get(k)).map(|f| f.time).collect();
         let input = bin.scalars(&times, true);
-        let mut weights = vec![0.0f32; keys.len() * keys.len()];
-        for k in 0..keys.len() {
-            weights[k * keys.len() + k] = 1.0;
-        }
+        // Row k of the keys x keys identity: target k is fully on at key k. Flat index
+        // k * n + k = k * (n + 1).
+        let n = keys.len();
+        let weights: Vec<f32> = (0..n * n).map(|i| if i % (n + 1) == 0 { 1.0 } else { 0.0 }).collect();
         let output = bin.scalars(&weights, false);
         let channels: Vec<Value> = animated_nodes
             .iter()
             .map(|&n| json!({ "sampler": 0, "target": { "node": n, "path": "weights" } }))
             .collect();
-        root["animations"] = json!([{
+        let animations = json!([{
             "name": opts.animation_name,
             "samplers": [{ "input": input, "output": output, "interpolation": "LINEAR" }],
             "channels": channels
         }]);
+        set(&mut root, "animations", animations);
     }
     bin.align();
-    root["bufferViews"] = json!(bin.views);
-    root["accessors"] = json!(bin.accessors);
-    root["buffers"] = json!([{ "byteLength": bin.data.len() }]);
+    set(&mut root, "bufferViews", json!(bin.views));
+    set(&mut root, "accessors", json!(bin.accessors));
+    set(&mut root, "buffers", json!([{ "byteLength": bin.data.len() }]));
     let mut json_bytes = serde_json::to_vec(&root).map_err(ExportError::Json)?;
     while json_bytes.len() % 4 != 0 {
         json_bytes.push(b' ');
@@ -489,8 +487,8 @@ fn material_json(m: &crate::face::Material, solid: bool, name: &str, texture: Op
     });
     if let Some(t) = texture {
         // VRML97: an RGB texture replaces the diffuse colour.
-        pbr["baseColorFactor"] = json!([1.0, 1.0, 1.0, alpha]);
-        pbr["baseColorTexture"] = json!({ "index": t });
+        set(&mut pbr, "baseColorFactor", json!([1.0, 1.0, 1.0, alpha]));
+        set(&mut pbr, "baseColorTexture", json!({ "index": t }));
     }
     let e = m.emissive;
     let mut mat = json!({
@@ -500,7 +498,7 @@ fn material_json(m: &crate::face::Material, solid: bool, name: &str, texture: Op
         "doubleSided": !solid,
     });
     if alpha < 1.0 {
-        mat["alphaMode"] = json!("BLEND");
+        set(&mut mat, "alphaMode", json!("BLEND"));
     }
     mat
 }

@@ -18,7 +18,7 @@ use std::path::Path;
 use glam::Vec3;
 
 use super::gltf::{select_keyframes, TimedPose};
-use super::ExportError;
+use super::{check_times, joint_frames, moving_meshes, ExportError};
 use crate::face::{Avatar, Material, Pose};
 use crate::vrml::{FieldValue, Node, NodeRef, Route, Scene, Statement};
 
@@ -91,50 +91,27 @@ pub fn animation_scene(
     frames: &[TimedPose],
     opts: &VrmlAnimOptions,
 ) -> Result<Scene, ExportError> {
-    for (i, w) in frames.windows(2).enumerate() {
-        if !(w[1].time > w[0].time) {
-            return Err(ExportError::BadTimes { index: i + 1 });
-        }
-    }
+    check_times(frames)?;
     let mut used: HashSet<String> = [CLOCK_DEF.to_string(), TOUCH_DEF.to_string()].into_iter().collect();
     let duration = match (frames.first(), frames.last()) {
         (Some(a), Some(b)) if b.time > a.time => f64::from(b.time - a.time),
         _ => 0.0,
     };
-    let moving: Vec<usize> = (0..neutral.meshes.len())
-        .filter(|&m| {
-            duration > 0.0
-                && frames
-                    .iter()
-                    .any(|f| f.pose.meshes.get(m).is_some_and(|pm| pm.positions != neutral.meshes[m].positions))
-        })
-        .collect();
+    let moving = if duration > 0.0 { moving_meshes(neutral, frames) } else { Vec::new() };
     let diag = crate::render::pose_bounds(neutral).map(|(lo, hi)| (hi - lo).length()).unwrap_or(1.0);
-    let joint: Vec<Vec<Vec3>> = if moving.is_empty() {
-        Vec::new()
-    } else {
-        frames
-            .iter()
-            .map(|f| {
-                moving
-                    .iter()
-                    .flat_map(|&m| {
-                        let base = &neutral.meshes[m].positions;
-                        let cur = f.pose.meshes.get(m).map(|p| p.positions.as_slice()).unwrap_or(&[]);
-                        (0..base.len()).map(move |v| cur.get(v).copied().unwrap_or(base[v]))
-                    })
-                    .collect()
-            })
-            .collect()
-    };
+    let joint: Vec<Vec<Vec3>> = if moving.is_empty() { Vec::new() } else { joint_frames(neutral, frames, &moving) };
     let keys = if joint.is_empty() {
         Vec::new()
     } else {
         select_keyframes(&joint, opts.tolerance.unwrap_or(diag * 1e-3), opts.max_keys.max(2))
     };
     let t0 = frames.first().map(|f| f.time).unwrap_or(0.0);
-    let key_fractions: Vec<f32> =
-        keys.iter().map(|&k| ((f64::from(frames[k].time - t0)) / duration.max(f64::MIN_POSITIVE)) as f32).collect();
+    // Keys are frame indices (select_keyframes picks them in 0..frames.len()).
+    let key_fractions: Vec<f32> = keys
+        .iter()
+        .filter_map(|&k| frames.get(k))
+        .map(|f| ((f64::from(f.time - t0)) / duration.max(f64::MIN_POSITIVE)) as f32)
+        .collect();
 
     let mut shapes: Vec<NodeRef> = Vec::new();
     let mut animation: Vec<Statement> = Vec::new();
@@ -166,7 +143,8 @@ pub fn animation_scene(
         {
             let points: Vec<[f32; 2]> = tris
                 .iter()
-                .flat_map(|(i, _)| uvs[*i].map(|u| if u.is_finite() { u.to_array() } else { [0.0; 2] }))
+                .filter_map(|(i, _)| uvs.get(*i))
+                .flat_map(|c| c.map(|u| if u.is_finite() { u.to_array() } else { [0.0; 2] }))
                 .collect();
             let index: Vec<i32> = (0..tris.len() as i32).flat_map(|i| [3 * i, 3 * i + 1, 3 * i + 2, -1]).collect();
             ifs.set(
@@ -192,8 +170,9 @@ pub fn animation_scene(
             let interp_name = identifier(&format!("{name}_Interp"), &mut used);
             let mut key_value = Vec::with_capacity(keys.len() * n);
             for &k in &keys {
-                let cur = frames[k].pose.meshes.get(m).map(|p| p.positions.as_slice()).unwrap_or(&[]);
-                key_value.extend((0..n).map(|v| arr(cur.get(v).copied().unwrap_or(pm.positions[v]))));
+                let cur =
+                    frames.get(k).and_then(|f| f.pose.meshes.get(m)).map(|p| p.positions.as_slice()).unwrap_or(&[]);
+                key_value.extend(pm.positions.iter().enumerate().map(|(v, &p)| arr(cur.get(v).copied().unwrap_or(p))));
             }
             let interp = Node::new("CoordinateInterpolator")
                 .def(interp_name.clone())
