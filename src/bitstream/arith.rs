@@ -222,7 +222,10 @@ impl ArithDecoder {
         } else {
             self.zerorun = if bit { 0 } else { self.zerorun + 1 };
         }
-        self.ring[(self.read % 16) as usize] = reader.pos();
+        // Always Some: the ring has 16 slots.
+        if let Some(slot) = self.ring.get_mut((self.read % 16) as usize) {
+            *slot = reader.pos();
+        }
         self.read += 1;
         Ok(i64::from(bit))
     }
@@ -278,7 +281,10 @@ impl ArithDecoder {
                 }
                 // Position after the last de-stuffed bit that belongs to the segment.
                 let last_own = self.read - beyond - 1;
-                reader.seek(self.ring[(last_own % 16) as usize]);
+                // Always Some: the ring has 16 slots.
+                if let Some(&at) = self.ring.get((last_own % 16) as usize) {
+                    reader.seek(at);
+                }
             }
         }
         Ok(())

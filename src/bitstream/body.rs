@@ -74,12 +74,15 @@ pub fn plan(
         let groups = group_masks(&f.mask, settings.mask_types);
         let mut p = PlannedBody { intra, groups, levels: vec![0; NUM_BAPS], rec: BapFrame::new(f.number) };
         p.rec.mask.clone_from(&f.mask);
-        for i in 0..NUM_BAPS {
-            if !f.mask[i] {
+        // All NUM_BAPS long (the frame is well formed; the others are built so).
+        let inputs = f.mask.iter().zip(&f.values);
+        let outputs = rec.iter_mut().zip(p.levels.iter_mut().zip(p.rec.values.iter_mut()));
+        for (i, ((&masked, &value), (rec_i, (level_i, rec_value_i)))) in inputs.zip(outputs).enumerate() {
+            if !masked {
                 continue;
             }
             let st = step(settings, bap_quant, i);
-            let d = if intra { i64::from(f.values[i]) } else { i64::from(f.values[i]) - i64::from(rec[i]) };
+            let d = if intra { i64::from(value) } else { i64::from(value) - i64::from(*rec_i) };
             let bad = || EncodeError::InvalidValue {
                 frame: k,
                 number: f.number,
@@ -90,10 +93,10 @@ pub fn plan(
             };
             let level = quant::quantise(i32::try_from(d).map_err(|_| bad())?, st);
             let delta = i64::from(level) * i64::from(st.max(1));
-            let r = if intra { delta } else { i64::from(rec[i]) + delta };
-            rec[i] = i32::try_from(r).map_err(|_| bad())?;
-            p.levels[i] = level;
-            p.rec.values[i] = rec[i];
+            let r = if intra { delta } else { i64::from(*rec_i) + delta };
+            *rec_i = i32::try_from(r).map_err(|_| bad())?;
+            *level_i = level;
+            *rec_value_i = *rec_i;
         }
         out.push(p);
     }
@@ -114,57 +117,74 @@ pub(crate) fn choose_ranges(
         let pred = BAP_PRED_SCALE.get(usize::from(bap_quant)).copied().unwrap_or(1);
         let scaler = if pred == 0 { 1 } else { pred };
         let given = sched.bap_codes.get(k).and_then(|c| c.as_ref());
-        let end = (k + 1..plan.len()).find(|&j| plan[j].intra).unwrap_or(plan.len());
+        let end = plan.iter().enumerate().skip(k + 1).find(|(_, p)| p.intra).map_or(plan.len(), |(j, _)| j);
+        // Per BAP: the largest (magnitude, frame) of I max, I min, P max, P min.
         let mut need = vec![[(0i32, k); 4]; NUM_BAPS];
         for (j, p) in plan.iter().enumerate().take(end).skip(k) {
-            for i in 0..NUM_BAPS {
-                if !p.rec.mask[i] {
+            for (need_i, (&masked, &l)) in need.iter_mut().zip(p.rec.mask.iter().zip(&p.levels)) {
+                if !masked {
                     continue;
                 }
-                let l = p.levels[i];
-                let (bmax, bmin) = if p.intra { (0, 1) } else { (2, 3) };
-                if l > need[i][bmax].0 {
-                    need[i][bmax] = (l, j);
+                let [i_max, i_min, p_max, p_min] = need_i;
+                let (bmax, bmin) = if p.intra { (i_max, i_min) } else { (p_max, p_min) };
+                if l > bmax.0 {
+                    *bmax = (l, j);
                 }
-                if -l > need[i][bmin].0 {
-                    need[i][bmin] = (-l, j);
+                if -l > bmin.0 {
+                    *bmin = (-l, j);
                 }
             }
         }
+        let Some(first) = plan.get(k) else { break };
         let mut codes = vec![[0u8; 4]; NUM_BAPS];
-        for i in (0..NUM_BAPS).filter(|&i| plan[k].rec.mask[i]) {
-            for b in 0..4 {
-                let (mag, j) = need[i][b];
-                let (choice, widen) = match given.and_then(|g| g.get(i)) {
-                    Some(g) => (RangeChoice::Fixed(g[b]), false),
+        for (i, ((need_i, codes_i), &masked)) in need.iter().zip(codes.iter_mut()).zip(&first.rec.mask).enumerate() {
+            if !masked {
+                continue;
+            }
+            let given_i: [Option<u8>; 4] = given.and_then(|g| g.get(i)).map_or([None; 4], |g| g.map(Some));
+            for ((&(mag, j), code), given_b) in need_i.iter().zip(codes_i.iter_mut()).zip(given_i) {
+                let (choice, widen) = match given_b {
+                    Some(g) => (RangeChoice::Fixed(g), false),
                     None => (settings.ranges, settings.auto_widen),
                 };
                 match quant::choose_code(choice, widen, mag, scaler) {
-                    Ok(c) => codes[i][b] = c,
-                    Err(c) => {
-                        let lim = quant::range_limit(c, scaler);
-                        let p = &plan[j];
-                        let prev = if p.intra { 0 } else { plan[j - 1].rec.values[i] };
-                        return Err(EncodeError::OutOfRange {
-                            frame: j,
-                            number: seq.frames[j].number,
-                            param: bap_label(i as u16 + 1),
-                            what: if p.intra { "value" } else { "difference" },
-                            value: i64::from(seq.frames[j].values[i]) - i64::from(prev),
-                            level: i64::from(p.levels[i]),
-                            kind: if p.intra { "I" } else { "P" },
-                            min: -i64::from(lim),
-                            max: i64::from(lim),
-                            code: c,
-                        });
-                    }
+                    Ok(c) => *code = c,
+                    Err(c) => return Err(out_of_range(seq, plan, j, i, c, scaler)),
                 };
             }
         }
-        out[k] = Some(codes);
+        if let Some(slot) = out.get_mut(k) {
+            *slot = Some(codes);
+        }
         k = end;
     }
     Ok(out)
+}
+
+/// The error for BAP index `i` of frame `j` needing more than range code `c` allows.
+fn out_of_range(seq: &BapSequence, plan: &[PlannedBody], j: usize, i: usize, c: u8, scaler: i32) -> EncodeError {
+    let lim = quant::range_limit(c, scaler);
+    let (Some(p), Some(f)) = (plan.get(j), seq.frames.get(j)) else {
+        return EncodeError::Setting(format!("internal: BAP frame {j} is not planned"));
+    };
+    // The previous reconstruction for a P frame (none before frame 0).
+    let prev = if p.intra {
+        0
+    } else {
+        j.checked_sub(1).and_then(|q| plan.get(q)).and_then(|q| q.rec.values.get(i)).copied().unwrap_or(0)
+    };
+    EncodeError::OutOfRange {
+        frame: j,
+        number: f.number,
+        param: bap_label(i as u16 + 1),
+        what: if p.intra { "value" } else { "difference" },
+        value: i64::from(f.values.get(i).copied().unwrap_or(0)) - i64::from(prev),
+        level: i64::from(p.levels.get(i).copied().unwrap_or(0)),
+        kind: if p.intra { "I" } else { "P" },
+        min: -i64::from(lim),
+        max: i64::from(lim),
+        code: c,
+    }
 }
 
 /// The body part of frame k: I-frame header with all four range blocks (VQ-31), then the
@@ -198,7 +218,8 @@ pub fn emit<M: AdaptiveModel>(
         body.bap_quant = i32::from(bap_quant);
         body.mask.clone_from(&p.rec.mask);
         for b in 0..4 {
-            let block: Vec<u8> = codes.iter().map(|c| c[b]).collect();
+            // b < 4, the length of each code array.
+            let block: Vec<u8> = codes.iter().filter_map(|c| c.get(b).copied()).collect();
             BapRangeBlock::write(w, &p.rec.mask, &block);
             let as_opt: Vec<Option<u8>> = block.iter().map(|&c| Some(c)).collect();
             body.apply_range_codes(b, &as_opt);
@@ -207,15 +228,22 @@ pub fn emit<M: AdaptiveModel>(
         body.seen_intra = true;
     }
     for i in body.coding_order() {
-        let r = body.ranges[i];
+        // coding_order only yields indices of the NUM_BAPS-entry state and plan.
+        let (Some(&r), Some(&level)) = (body.ranges.get(i), p.levels.get(i)) else {
+            return Err(EncodeError::Setting(format!("internal: BAP index {i} outside the body state")));
+        };
         let label = || bap_label(i as u16 + 1);
         if p.intra {
             let t = Uniform::new(r.intra_symbols());
-            let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.i_min), &t, k, label)?;
+            let s = symbol_check(i64::from(level) - i64::from(r.i_min), &t, k, label)?;
             enc.encode(w, &t, s);
         } else {
-            let m = body.inter[i].as_mut().ok_or_else(|| EncodeError::Setting("internal: missing BAP model".into()))?;
-            let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.p_min), m, k, label)?;
+            let m = body
+                .inter
+                .get_mut(i)
+                .and_then(Option::as_mut)
+                .ok_or_else(|| EncodeError::Setting("internal: missing BAP model".into()))?;
+            let s = symbol_check(i64::from(level) - i64::from(r.p_min), m, k, label)?;
             enc.encode(w, m, s);
             m.update(s);
         }

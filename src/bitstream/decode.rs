@@ -422,28 +422,29 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             }
             self.face.begin_intra(i32::from(h.fap_quant), h.mask(), h.interpolate_groups());
             h.read_ranges(&mut self.r).map_err(truncated("the new-range blocks"))?;
-            for (k, block) in h.ranges.iter().enumerate() {
+            for (k, (block, block_name)) in h.ranges.iter().zip(RANGE_BLOCK_NAMES).enumerate() {
                 if let Some(b) = block {
                     if !b.markers_ok {
                         if self.opts.strict {
                             return Err(DecodeError::Marker { bit: at, frame: index, what: "range block" });
                         }
-                        self.warnings.push(format!(
-                            "frame {index}: {} range block marker bit is 0 (ignored)",
-                            RANGE_BLOCK_NAMES[k]
-                        ));
+                        self.warnings
+                            .push(format!("frame {index}: {block_name} range block marker bit is 0 (ignored)"));
                     }
                     self.face.apply_range_codes(k, &b.codes);
                 }
             }
             self.face.reset_models();
             if tr.on {
-                tr.ranges = (2..NUM_FAPS)
-                    .filter(|&i| self.face.mask[i])
-                    .map(|i| {
-                        let r = self.face.ranges[i];
-                        (i as u8 + 1, r.i_min, r.i_max, r.p_min, r.p_max)
-                    })
+                tr.ranges = self
+                    .face
+                    .mask
+                    .iter()
+                    .zip(&self.face.ranges)
+                    .enumerate()
+                    .skip(2)
+                    .filter(|(_, (&masked, _))| masked)
+                    .map(|(i, (_, r))| (i as u8 + 1, r.i_min, r.i_max, r.p_min, r.p_max))
                     .collect();
             }
             tr.face_intra = Some(h);
@@ -507,19 +508,21 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
         intra: bool,
         fap: u8,
         tr: &mut FrameTraceBuilder,
-    ) -> Result<Vec<i32>, DecodeError> {
+    ) -> Result<[i32; 4], DecodeError> {
         let (name, fields): (&'static str, &[&str]) =
             if fap == 1 { ("viseme", &VISEME_FIELDS) } else { ("expression", &EXPRESSION_FIELDS) };
         let err = arith_error(index, name);
         let start = self.r.pos();
         let mut dec = ArithDecoder::start(&mut self.r, self.opts.rewind).map_err(&err)?;
         let step = self.face.high_level_step();
-        let mut out = Vec::with_capacity(fields.len());
+        // One value per field (3 for visemes, 4 for expressions).
+        let mut out = [0i32; 4];
         let mut symbols = Vec::new();
-        for (k, field) in fields.iter().enumerate() {
+        for ((k, field), slot) in fields.iter().enumerate().zip(out.iter_mut()) {
             let (n_intra, _, offset) = self.face.high_level(fap, k);
             let select = super::state::is_select(fap, k);
-            let prev = if fap == 1 { self.face.viseme_rec[k] } else { self.face.expression_rec[k] };
+            let prev = if fap == 1 { self.face.viseme_rec.get(k) } else { self.face.expression_rec.get(k) };
+            let prev = prev.copied().unwrap_or(0);
             let (sym, alphabet) = if intra {
                 let t = super::model::Uniform::new(n_intra);
                 (dec.decode(&mut self.r, &t).map_err(&err)?, n_intra)
@@ -535,10 +538,9 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             let level = if intra { sym as i32 } else { sym as i32 - offset };
             let delta = if select { level } else { super::quant::dequantise(level, step) };
             let value = if intra { delta } else { prev.saturating_add(delta) };
-            if fap == 1 {
-                self.face.viseme_rec[k] = value;
-            } else {
-                self.face.expression_rec[k] = value;
+            let rec = if fap == 1 { self.face.viseme_rec.get_mut(k) } else { self.face.expression_rec.get_mut(k) };
+            if let Some(rec) = rec {
+                *rec = value;
             }
             if tr.on {
                 symbols.push(SymbolTrace {
@@ -549,7 +551,7 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
                     value: i64::from(value),
                 });
             }
-            out.push(value);
+            *slot = value;
         }
         dec.finish(&mut self.r).map_err(&err)?;
         tr.segment(name, start, self.r.pos(), symbols);
@@ -582,16 +584,14 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             self.body.bap_quant = i32::from(h.bap_quant);
             self.body.mask = h.mask();
             h.read_ranges(&mut self.r).map_err(truncated("the BAP range blocks"))?;
-            for (k, block) in h.ranges.iter().enumerate() {
+            for (k, (block, block_name)) in h.ranges.iter().zip(RANGE_BLOCK_NAMES).enumerate() {
                 if let Some(b) = block {
                     if !b.markers_ok {
                         if self.opts.strict {
                             return Err(DecodeError::Marker { bit: at, frame: index, what: "BAP range block" });
                         }
-                        self.warnings.push(format!(
-                            "frame {index}: BAP {} range block marker bit is 0 (ignored)",
-                            RANGE_BLOCK_NAMES[k]
-                        ));
+                        self.warnings
+                            .push(format!("frame {index}: BAP {block_name} range block marker bit is 0 (ignored)"));
                     }
                     self.body.apply_range_codes(k, &b.codes);
                 }
@@ -602,12 +602,15 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             self.body.reset_models();
             self.body.seen_intra = true;
             if tr.on {
-                tr.bap_ranges = (0..NUM_BAPS)
-                    .filter(|&i| self.body.mask[i])
-                    .map(|i| {
-                        let r = self.body.ranges[i];
-                        (i as u16 + 1, r.i_min, r.i_max, r.p_min, r.p_max)
-                    })
+                tr.bap_ranges = self
+                    .body
+                    .mask
+                    .iter()
+                    .zip(&self.body.ranges)
+                    .take(NUM_BAPS)
+                    .enumerate()
+                    .filter(|(_, (&masked, _))| masked)
+                    .map(|(i, (_, r))| (i as u16 + 1, r.i_min, r.i_max, r.p_min, r.p_max))
                     .collect();
             }
             tr.body_intra = Some(h);
@@ -621,18 +624,27 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
         let mut symbols = Vec::new();
         for i in self.body.coding_order() {
             let p = Param { index, segment: "bap", start, label: || bap_label(i as u16 + 1) };
+            // coding_order only yields indices of the NUM_BAPS-entry state.
+            let (Some(&range), Some(&previous)) = (self.body.ranges.get(i), self.body.rec.get(i)) else {
+                return Err(DecodeError::ArithDesync { bit: start, frame: index, segment: "bap" });
+            };
+            let step = self.body.step(i);
             let (value, sym) = decode_parameter(
                 &mut dec,
                 &mut self.r,
                 intra,
-                self.body.ranges[i],
-                self.body.step(i),
-                self.body.rec[i],
-                self.body.inter[i].as_mut(),
+                range,
+                step,
+                previous,
+                self.body.inter.get_mut(i).and_then(Option::as_mut),
                 &p,
             )?;
-            self.body.rec[i] = value;
-            frame.values[i] = value;
+            if let Some(rec) = self.body.rec.get_mut(i) {
+                *rec = value;
+            }
+            if let Some(v) = frame.values.get_mut(i) {
+                *v = value;
+            }
             if tr.on {
                 symbols.push(sym((p.label)()));
             }
@@ -655,22 +667,30 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
         let mut dec = ArithDecoder::start(&mut self.r, self.opts.rewind).map_err(&err)?;
         let mut symbols = Vec::new();
         for i in GROUP_START[1]..NUM_FAPS {
-            if !self.face.mask[i] {
+            // The face state arrays have NUM_FAPS entries.
+            let (Some(true), Some(&range), Some(&previous)) =
+                (self.face.mask.get(i).copied(), self.face.ranges.get(i), self.face.rec.get(i))
+            else {
                 continue;
-            }
+            };
             let p = Param { index, segment: "fap", start, label: || fap_label(i as u8 + 1) };
+            let step = self.face.step(i);
             let (value, sym) = decode_parameter(
                 &mut dec,
                 &mut self.r,
                 intra,
-                self.face.ranges[i],
-                self.face.step(i),
-                self.face.rec[i],
-                self.face.inter[i].as_mut(),
+                range,
+                step,
+                previous,
+                self.face.inter.get_mut(i).and_then(Option::as_mut),
                 &p,
             )?;
-            self.face.rec[i] = value;
-            frame.values[i] = value;
+            if let Some(rec) = self.face.rec.get_mut(i) {
+                *rec = value;
+            }
+            if let Some(v) = frame.values.get_mut(i) {
+                *v = value;
+            }
             if tr.on {
                 symbols.push(sym((p.label)()));
             }

@@ -102,11 +102,11 @@ fn frame_text(s: &mut String, t: &FrameTrace) {
                 bits
             );
         }
-        for (k, b) in h.ranges.iter().enumerate() {
+        for (b, block_name) in h.ranges.iter().zip(RANGE_BLOCK_NAMES) {
             if let Some(b) = b {
                 let codes: Vec<String> =
                     b.codes.iter().enumerate().filter_map(|(i, c)| c.map(|c| format!("{}:{}", i + 1, c))).collect();
-                let _ = writeln!(s, "  {} codes {}", RANGE_BLOCK_NAMES[k], codes.join(" "));
+                let _ = writeln!(s, "  {} codes {}", block_name, codes.join(" "));
             }
         }
         for &(fap, imin, imax, pmin, pmax) in &t.ranges {
@@ -133,11 +133,11 @@ fn frame_text(s: &mut String, t: &FrameTrace) {
                 bits
             );
         }
-        for (k, b) in h.ranges.iter().enumerate() {
+        for (b, block_name) in h.ranges.iter().zip(RANGE_BLOCK_NAMES) {
             if let Some(b) = b {
                 let codes: Vec<String> =
                     b.codes.iter().enumerate().filter_map(|(i, c)| c.map(|c| format!("{}:{}", i + 1, c))).collect();
-                let _ = writeln!(s, "  bap {} codes {}", RANGE_BLOCK_NAMES[k], codes.join(" "));
+                let _ = writeln!(s, "  bap {} codes {}", block_name, codes.join(" "));
             }
         }
         for &(bap, imin, imax, pmin, pmax) in &t.bap_ranges {

@@ -23,7 +23,7 @@ use super::syntax::{
 };
 use crate::bap::BapSequence;
 use crate::fap::frame::fap_label;
-use crate::fap::tables::{FAPS, GROUP_START, NUM_FAPS, NUM_FAP_GROUPS};
+use crate::fap::tables::{group_index_ranges, FAPS, GROUP_START, NUM_FAPS, NUM_FAP_GROUPS};
 use crate::fap::{ExpressionParams, FapFrame, FapSequence, VisemeParams};
 
 /// Rebuild rounds the hazard avoidance may take.
@@ -360,14 +360,19 @@ impl Schedule {
             if let (Some(c), true) = (controls.get(k), is_intra) {
                 fq = c.fap_quant.unwrap_or(fq);
                 bq = c.bap_quant.unwrap_or(bq);
-                s.fap_codes[k] = c.fap_range_codes;
-                s.bap_codes[k].clone_from(&c.bap_range_codes);
+                // The three lists have one entry per frame.
+                if let Some(slot) = s.fap_codes.get_mut(k) {
+                    *slot = c.fap_range_codes;
+                }
+                if let Some(slot) = s.bap_codes.get_mut(k) {
+                    slot.clone_from(&c.bap_range_codes);
+                }
             }
             if fq > 31 || bq > 31 {
                 return Err(EncodeError::Setting(format!("frame {k}: fap_quant {fq} / bap_quant {bq} not in 0..=31")));
             }
-            if let Some(c) = controls.get(k) {
-                s.timing[k] = c.timing;
+            if let (Some(c), Some(slot)) = (controls.get(k), s.timing.get_mut(k)) {
+                *slot = c.timing;
             }
             s.fap_quant.push(fq);
             s.bap_quant.push(bq);
@@ -422,16 +427,17 @@ fn frame_rate_fields(
 /// skip_frames of every frame: the gap to the next frame number.
 fn skips(numbers: &[u32], settings: &EncoderSettings) -> Result<Vec<u32>, EncodeError> {
     let mut out = vec![0; numbers.len()];
-    for k in 1..numbers.len() {
-        let (prev, cur) = (numbers[k - 1], numbers[k]);
+    // Frame k + 1 against frame k; the skip is stored at k.
+    let pairs = numbers.iter().zip(numbers.iter().skip(1));
+    for (k, (slot, (&prev, &cur))) in out.iter_mut().zip(pairs).enumerate() {
         if cur <= prev {
             if settings.skips_from_numbers {
-                return Err(EncodeError::FrameOrder { frame: k, number: cur, previous: prev });
+                return Err(EncodeError::FrameOrder { frame: k + 1, number: cur, previous: prev });
             }
             continue;
         }
         if settings.skips_from_numbers {
-            out[k - 1] = cur - prev - 1;
+            *slot = cur - prev - 1;
         }
     }
     Ok(out)
@@ -458,8 +464,8 @@ pub struct PlannedFrame {
 
 pub(crate) fn group_masks(frame: &FapFrame, choice: MaskTypeChoice) -> [GroupMask; NUM_FAP_GROUPS] {
     let mut groups = [GroupMask::default(); NUM_FAP_GROUPS];
-    for (g, gm) in groups.iter_mut().enumerate() {
-        let slice = &frame.mask[GROUP_START[g]..GROUP_START[g + 1]];
+    for (g, (gm, range)) in groups.iter_mut().zip(group_index_ranges()).enumerate() {
+        let slice = frame.mask.get(range).unwrap_or_default();
         let bits = slice.iter().enumerate().filter(|(_, &m)| m).fold(0u32, |acc, (k, _)| acc | 1 << k);
         let count = slice.iter().filter(|&&m| m).count();
         let interpolate = frame.group_interpolates(g as u8 + 1);
@@ -511,8 +517,8 @@ fn plan_scheduled(
             blend_max = quant::blend_max(q);
         }
         let mut mask = [false; NUM_FAPS];
-        for (g, gm) in groups.iter().enumerate() {
-            for (j, m) in mask[GROUP_START[g]..GROUP_START[g + 1]].iter_mut().enumerate() {
+        for (gm, range) in groups.iter().zip(group_index_ranges()) {
+            for (j, m) in mask.get_mut(range).unwrap_or_default().iter_mut().enumerate() {
                 *m = match gm.mask_type {
                     MaskType::None => false,
                     MaskType::All => true,
@@ -539,7 +545,9 @@ fn plan_scheduled(
         // FAP 1 and FAP 2 (§5, §3.3): selects unquantised, blend/intensity step fap_quant.
         let high = |fap: u8, vals: &[i32], rec: &mut [i32], levels: &mut [i32]| -> Result<(), EncodeError> {
             let names: &[&str] = if fap == 1 { &VISEME_FIELDS } else { &EXPRESSION_FIELDS };
-            for (j, &v) in vals.iter().enumerate() {
+            // vals, rec, levels and names all have one entry per sub-field.
+            let fields = vals.iter().zip(rec.iter_mut()).zip(levels.iter_mut()).zip(names);
+            for (j, (((&v, rec_j), level_j), &name)) in fields.enumerate() {
                 let select = super::state::is_select(fap, j);
                 let max = if select {
                     if fap == 1 {
@@ -551,16 +559,16 @@ fn plan_scheduled(
                     blend_max
                 };
                 if select && !(0..=max).contains(&v) {
-                    return Err(frame_error(k, f, names[j], i64::from(v), 0, i64::from(max)));
+                    return Err(frame_error(k, f, name, i64::from(v), 0, i64::from(max)));
                 }
-                let d = if intra { v } else { v - rec[j] };
+                let d = if intra { v } else { v - *rec_j };
                 let level = if select { d } else { quant::quantise(d, q) };
                 let ok = if intra { (0..=max).contains(&level) } else { (-max..=max).contains(&level) };
                 if !ok {
                     return Err(EncodeError::OutOfRange {
                         frame: k,
                         number: f.number,
-                        param: names[j].to_string(),
+                        param: name.to_string(),
                         what: if intra { "value" } else { "difference" },
                         value: i64::from(d),
                         level: i64::from(level),
@@ -571,11 +579,11 @@ fn plan_scheduled(
                     });
                 }
                 let delta = if select { level } else { quant::dequantise(level, q) };
-                rec[j] = if intra { delta } else { rec[j] + delta };
-                if !(0..=i32::from(u8::MAX)).contains(&rec[j]) {
-                    return Err(frame_error(k, f, names[j], i64::from(rec[j]), 0, 255));
+                *rec_j = if intra { delta } else { *rec_j + delta };
+                if !(0..=i32::from(u8::MAX)).contains(rec_j) {
+                    return Err(frame_error(k, f, name, i64::from(*rec_j), 0, 255));
                 }
-                levels[j] = level;
+                *level_j = level;
             }
             Ok(())
         };
@@ -606,20 +614,24 @@ fn plan_scheduled(
                 def: e.def,
             };
         }
-        for i in GROUP_START[1]..NUM_FAPS {
-            if !mask[i] {
+        // All NUM_FAPS long.
+        let inputs = mask.iter().zip(FAPS.iter()).zip(f.values.iter());
+        let outputs = rec_vals.iter_mut().zip(p.levels.iter_mut().zip(p.rec.values.iter_mut()));
+        for (i, (((&masked, info), &v), (rec_i, (level_i, rec_value_i)))) in
+            inputs.zip(outputs).enumerate().skip(GROUP_START[1])
+        {
+            if !masked {
                 continue;
             }
-            let step = FAPS[i].qp * q;
-            let v = f.values[i];
-            let d = if intra { i64::from(v) } else { i64::from(v) - i64::from(rec_vals[i]) };
+            let step = info.qp * q;
+            let d = if intra { i64::from(v) } else { i64::from(v) - i64::from(*rec_i) };
             let d32 = i32::try_from(d).map_err(|_| frame_error(k, f, &fap_label(i as u8 + 1), d, 0, 0))?;
             let level = quant::quantise(d32, step);
             let delta = i64::from(level) * i64::from(step.max(1));
-            let r = if intra { delta } else { i64::from(rec_vals[i]) + delta };
-            rec_vals[i] = i32::try_from(r).map_err(|_| frame_error(k, f, &fap_label(i as u8 + 1), r, 0, 0))?;
-            p.levels[i] = level;
-            p.rec.values[i] = rec_vals[i];
+            let r = if intra { delta } else { i64::from(*rec_i) + delta };
+            *rec_i = i32::try_from(r).map_err(|_| frame_error(k, f, &fap_label(i as u8 + 1), r, 0, 0))?;
+            *level_i = level;
+            *rec_value_i = *rec_i;
         }
         number = number.saturating_add(1);
         out.push(p);
@@ -649,62 +661,76 @@ fn choose_ranges_scheduled(
     while k < plan.len() {
         let scaler = quant::range_scaler(i32::from(sched.fap_quant.get(k).copied().unwrap_or(settings.fap_quant)));
         let given = sched.fap_codes.get(k).copied().flatten();
-        let end = (k + 1..plan.len()).find(|&j| plan[j].intra).unwrap_or(plan.len());
-        // Extreme levels per block: (magnitude, frame, value-level).
+        let end = plan.iter().enumerate().skip(k + 1).find(|(_, p)| p.intra).map_or(plan.len(), |(j, _)| j);
+        // Extreme levels per block (I max, I min, P max, P min): (magnitude, frame).
         let mut need = [[(0i32, k); NUM_FAPS]; 4];
         for (j, p) in plan.iter().enumerate().take(end).skip(k) {
-            for i in GROUP_START[1]..NUM_FAPS {
-                if !p.mask[i] {
+            let [i_max, i_min, p_max, p_min] = &mut need;
+            let (bmax, bmin) = if p.intra { (i_max, i_min) } else { (p_max, p_min) };
+            let cells = p.mask.iter().zip(&p.levels).zip(bmax.iter_mut().zip(bmin.iter_mut()));
+            for ((&masked, &l), (nmax, nmin)) in cells.skip(GROUP_START[1]) {
+                if !masked {
                     continue;
                 }
-                let l = p.levels[i];
-                let (bmax, bmin) = if p.intra { (0, 1) } else { (2, 3) };
-                if l > need[bmax][i].0 {
-                    need[bmax][i] = (l, j);
+                if l > nmax.0 {
+                    *nmax = (l, j);
                 }
-                if -l > need[bmin][i].0 {
-                    need[bmin][i] = (-l, j);
+                if -l > nmin.0 {
+                    *nmin = (-l, j);
                 }
             }
         }
+        let Some(first) = plan.get(k) else { break };
         let mut codes = [[0u8; NUM_FAPS]; 4];
-        for b in 0..4 {
-            for i in GROUP_START[1]..NUM_FAPS {
-                if !plan[k].mask[i] {
+        for (b, (codes_b, need_b)) in codes.iter_mut().zip(&need).enumerate() {
+            let given_b = given.as_ref().and_then(|g| g.get(b));
+            let cells = codes_b.iter_mut().zip(need_b).zip(&first.mask);
+            for (i, ((code, &(mag, j)), &masked)) in cells.enumerate().skip(GROUP_START[1]) {
+                if !masked {
                     continue;
                 }
-                let (mag, j) = need[b][i];
-                let (choice, widen) = match given {
-                    Some(g) => (RangeChoice::Fixed(g[b][i]), false),
+                let (choice, widen) = match given_b.and_then(|g| g.get(i)) {
+                    Some(&g) => (RangeChoice::Fixed(g), false),
                     None => (settings.ranges, settings.auto_widen),
                 };
                 match quant::choose_code(choice, widen, mag, scaler) {
-                    Ok(c) => codes[b][i] = c,
-                    Err(c) => {
-                        let lim = quant::range_limit(c, scaler);
-                        let f = &seq.frames[j];
-                        let p = &plan[j];
-                        let prev = if p.intra { 0 } else { plan[j - 1].rec.values[i] };
-                        return Err(EncodeError::OutOfRange {
-                            frame: j,
-                            number: f.number,
-                            param: fap_label(i as u8 + 1),
-                            what: if p.intra { "value" } else { "difference" },
-                            value: i64::from(f.values[i]) - i64::from(prev),
-                            level: i64::from(p.levels[i]),
-                            kind: if p.intra { "I" } else { "P" },
-                            min: -i64::from(lim),
-                            max: i64::from(lim),
-                            code: c,
-                        });
-                    }
+                    Ok(c) => *code = c,
+                    Err(c) => return Err(fap_out_of_range(seq, plan, j, i, c, scaler)),
                 }
             }
         }
-        out[k] = Some(codes);
+        if let Some(slot) = out.get_mut(k) {
+            *slot = Some(codes);
+        }
         k = end;
     }
     Ok(out)
+}
+
+/// The error for FAP index `i` of frame `j` needing more than range code `c` allows.
+fn fap_out_of_range(seq: &FapSequence, plan: &[PlannedFrame], j: usize, i: usize, c: u8, scaler: i32) -> EncodeError {
+    let lim = quant::range_limit(c, scaler);
+    let (Some(p), Some(f)) = (plan.get(j), seq.frames.get(j)) else {
+        return EncodeError::Setting(format!("internal: frame {j} is not planned"));
+    };
+    // The previous reconstruction for a P frame (none before frame 0).
+    let prev = if p.intra {
+        0
+    } else {
+        j.checked_sub(1).and_then(|q| plan.get(q)).and_then(|q| q.rec.values.get(i)).copied().unwrap_or(0)
+    };
+    EncodeError::OutOfRange {
+        frame: j,
+        number: f.number,
+        param: fap_label(i as u8 + 1),
+        what: if p.intra { "value" } else { "difference" },
+        value: i64::from(f.values.get(i).copied().unwrap_or(0)) - i64::from(prev),
+        level: i64::from(p.levels.get(i).copied().unwrap_or(0)),
+        kind: if p.intra { "I" } else { "P" },
+        min: -i64::from(lim),
+        max: i64::from(lim),
+        code: c,
+    }
 }
 
 struct FramePos {
@@ -858,9 +884,10 @@ fn emit_face<M: AdaptiveModel>(
             }
             face.reset_models();
         }
-        let f = &parts.face.frames[k];
-        for (fap, name) in [(1u8, "viseme"), (2u8, "expression")] {
-            if !p.mask[usize::from(fap) - 1] {
+        let f = parts.face.frames.get(k).ok_or_else(|| EncodeError::Setting(format!("internal: no face frame {k}")))?;
+        // Mask entries 0 and 1 are FAPs 1 and 2.
+        for (fap, name, masked) in [(1u8, "viseme", p.mask[0]), (2u8, "expression", p.mask[1])] {
+            if !masked {
                 continue;
             }
             let levels: &[i32] = if fap == 1 { &p.viseme } else { &p.expression };
@@ -889,19 +916,24 @@ fn emit_face<M: AdaptiveModel>(
             }
         }
         for i in GROUP_START[1]..NUM_FAPS {
-            if !p.mask[i] {
+            // Mask, ranges and levels have NUM_FAPS entries.
+            let (Some(true), Some(&r), Some(&level)) = (p.mask.get(i).copied(), face.ranges.get(i), p.levels.get(i))
+            else {
                 continue;
-            }
-            let r = face.ranges[i];
+            };
             if p.intra {
-                let t = face.intra_table(i);
-                let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.i_min), &t, k, || fap_label(i as u8 + 1))?;
+                let t = face
+                    .intra_table(i)
+                    .ok_or_else(|| EncodeError::Setting(format!("internal: no intra model for FAP index {i}")))?;
+                let s = symbol_check(i64::from(level) - i64::from(r.i_min), &t, k, || fap_label(i as u8 + 1))?;
                 enc.encode(w, &t, s);
             } else {
-                let m = face.inter[i]
-                    .as_mut()
+                let m = face
+                    .inter
+                    .get_mut(i)
+                    .and_then(Option::as_mut)
                     .ok_or_else(|| EncodeError::Setting("internal: missing inter model".into()))?;
-                let s = symbol_check(i64::from(p.levels[i]) - i64::from(r.p_min), m, k, || fap_label(i as u8 + 1))?;
+                let s = symbol_check(i64::from(level) - i64::from(r.p_min), m, k, || fap_label(i as u8 + 1))?;
                 enc.encode(w, m, s);
                 m.update(s);
             }

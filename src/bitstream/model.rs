@@ -84,19 +84,21 @@ impl AdaptiveModel for LinearModel {
     }
 
     fn update(&mut self, s: usize) {
-        let n = self.freq.len();
         if self.cum.first() == Some(&MAX_FREQUENCY) {
+            // cum has one entry more than freq: cum[j] pairs with freq[j], cum[n] is 0.
             let mut sum = 0;
-            for j in (0..n).rev() {
-                self.freq[j] = self.freq[j].div_ceil(2);
-                sum += self.freq[j];
-                self.cum[j] = sum;
+            for (f, c) in self.freq.iter_mut().zip(self.cum.iter_mut()).rev() {
+                *f = f.div_ceil(2);
+                sum += *f;
+                *c = sum;
             }
-            self.cum[n] = 0;
+            if let Some(last) = self.cum.last_mut() {
+                *last = 0;
+            }
         }
         if let Some(f) = self.freq.get_mut(s) {
             *f += 1;
-            for c in &mut self.cum[..=s] {
+            for c in self.cum.iter_mut().take(s + 1) {
                 *c += 1;
             }
         }
@@ -108,14 +110,15 @@ impl CumTable for LinearModel {
         self.freq.len()
     }
     fn total(&self) -> u32 {
-        self.cum[0]
+        self.cum.first().copied().unwrap_or(0)
     }
     fn interval(&self, s: usize) -> (u32, u32) {
-        (self.cum[s + 1], self.cum[s])
+        let cum = |j: usize| self.cum.get(j).copied().unwrap_or(0);
+        (cum(s + 1), cum(s))
     }
     fn find(&self, target: u32) -> usize {
         let mut k = 1;
-        while k < self.cum.len() - 1 && self.cum[k] > target {
+        while k < self.cum.len() - 1 && self.cum.get(k).is_some_and(|&c| c > target) {
             k += 1;
         }
         k - 1
@@ -206,8 +209,10 @@ impl FenwickModel {
         for i in 1..=n {
             let parent = i + (i & i.wrapping_neg());
             if parent <= n {
-                let v = self.tree[i];
-                self.tree[parent] += v;
+                let v = self.tree.get(i).copied().unwrap_or(0);
+                if let Some(t) = self.tree.get_mut(parent) {
+                    *t += v;
+                }
             }
         }
         self.total = self.freq.iter().sum();
@@ -249,10 +254,13 @@ impl AdaptiveModel for FenwickModel {
             }
             return;
         }
-        self.freq[s] += 1;
+        if let Some(f) = self.freq.get_mut(s) {
+            *f += 1;
+        }
+        // The tree has n + 1 entries: get_mut(i) is Some exactly while i <= n.
         let mut i = s + 1;
-        while i <= n {
-            self.tree[i] += 1;
+        while let Some(t) = self.tree.get_mut(i) {
+            *t += 1;
             i += i & i.wrapping_neg();
         }
     }
@@ -289,9 +297,12 @@ impl CumTable for FenwickModel {
         let mut step = self.top;
         while step > 0 {
             let next = pos + step;
-            if next <= n && self.tree[next] < rem {
-                pos = next;
-                rem -= self.tree[next];
+            match self.tree.get(next) {
+                Some(&t) if next <= n && t < rem => {
+                    pos = next;
+                    rem -= t;
+                }
+                _ => {}
             }
             step >>= 1;
         }

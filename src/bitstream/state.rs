@@ -132,11 +132,11 @@ impl<M: AdaptiveModel> FaceState<M> {
         let fap4 = self.ranges[3];
         if fap4.i_max == 0 && fap4.i_min == 0 {
             let scaler = quant::range_scaler(fap_quant);
-            for (i, f) in FAPS.iter().enumerate().skip(2) {
+            for (r, f) in self.ranges.iter_mut().zip(FAPS.iter()).skip(2) {
                 let ci = quant::code_for_value(f.default_i_range).clamp(0, 31) as u8;
                 let cp = quant::code_for_value(f.default_p_range).clamp(0, 31) as u8;
                 let (imax, pmax) = (quant::range_limit(ci, scaler), quant::range_limit(cp, scaler));
-                self.ranges[i] = Ranges { i_max: imax, i_min: -imax, p_max: pmax, p_min: -pmax };
+                *r = Ranges { i_max: imax, i_min: -imax, p_max: pmax, p_min: -pmax };
             }
         }
         self.seen_intra = true;
@@ -145,10 +145,9 @@ impl<M: AdaptiveModel> FaceState<M> {
     /// Apply one signalled range block (`which` = 0 I max, 1 I min, 2 P max, 3 P min).
     pub fn apply_range_codes(&mut self, which: usize, codes: &[Option<u8>]) {
         let scaler = quant::range_scaler(self.fap_quant);
-        for (i, code) in codes.iter().enumerate().take(NUM_FAPS).skip(2) {
-            if let (Some(c), true) = (code, self.mask[i]) {
+        for ((code, &masked), r) in codes.iter().zip(&self.mask).zip(self.ranges.iter_mut()).take(NUM_FAPS).skip(2) {
+            if let (Some(c), true) = (code, masked) {
                 let lim = quant::range_limit(*c, scaler);
-                let r = &mut self.ranges[i];
                 match which {
                     0 => r.i_max = lim,
                     1 => r.i_min = -lim,
@@ -161,8 +160,8 @@ impl<M: AdaptiveModel> FaceState<M> {
 
     /// Recreate every inter model uniform (end of the I-frame header, §2.7).
     pub fn reset_models(&mut self) {
-        for i in 2..NUM_FAPS {
-            self.inter[i] = self.mask[i].then(|| M::uniform(self.ranges[i].inter_symbols()));
+        for ((inter, &masked), r) in self.inter.iter_mut().zip(&self.mask).zip(&self.ranges).take(NUM_FAPS).skip(2) {
+            *inter = masked.then(|| M::uniform(r.inter_symbols()));
         }
         self.viseme_inter = (0..3).map(|k| M::uniform(self.high_level(1, k).1)).collect();
         self.expression_inter = (0..4).map(|k| M::uniform(self.high_level(2, k).1)).collect();
@@ -174,9 +173,9 @@ impl<M: AdaptiveModel> FaceState<M> {
         high_level_alphabet(select_max, self.blend_max, is_select(fap, k))
     }
 
-    /// The one-shot intra model of FAP index `i`.
-    pub fn intra_table(&self, i: usize) -> Uniform {
-        Uniform::new(self.ranges[i].intra_symbols())
+    /// The one-shot intra model of FAP index `i` (None past the last FAP).
+    pub fn intra_table(&self, i: usize) -> Option<Uniform> {
+        self.ranges.get(i).map(|r| Uniform::new(r.intra_symbols()))
     }
 }
 
@@ -235,17 +234,17 @@ impl<M: AdaptiveModel> BodyState<M> {
     /// Apply a block (`which` as for FAPs) to the masked BAPs.
     pub fn apply_range_codes(&mut self, which: usize, codes: &[Option<u8>]) {
         let scaler = self.scaler();
-        for (i, code) in codes.iter().enumerate().take(NUM_BAPS) {
-            if let (Some(c), true) = (code, self.mask[i]) {
+        let slots = self.mask.iter().zip(self.ranges.iter_mut()).zip(self.signalled.iter_mut());
+        for (code, ((&masked, r), signalled)) in codes.iter().zip(slots).take(NUM_BAPS) {
+            if let (Some(c), true) = (code, masked) {
                 let lim = quant::range_limit(*c, scaler);
-                let r = &mut self.ranges[i];
                 match which {
                     0 => r.i_max = lim,
                     1 => r.i_min = -lim,
                     2 => r.p_max = lim,
                     _ => r.p_min = -lim,
                 }
-                if let Some(s) = self.signalled[i].get_mut(which) {
+                if let Some(s) = signalled.get_mut(which) {
                     *s = true;
                 }
             }
@@ -254,18 +253,28 @@ impl<M: AdaptiveModel> BodyState<M> {
 
     /// The first masked BAP with a range never signalled (VQ-31).
     pub fn unsignalled(&self) -> Option<u16> {
-        (0..NUM_BAPS).find(|&i| self.mask[i] && self.signalled[i] != [true; 4]).map(|i| i as u16 + 1)
+        self.mask
+            .iter()
+            .zip(&self.signalled)
+            .take(NUM_BAPS)
+            .position(|(&m, s)| m && *s != [true; 4])
+            .map(|i| i as u16 + 1)
     }
 
     /// Recreate the inter models of masked BAPs.
     pub fn reset_models(&mut self) {
-        for i in 0..NUM_BAPS {
-            self.inter[i] = self.mask[i].then(|| M::uniform(self.ranges[i].inter_symbols()));
+        for ((inter, &masked), r) in self.inter.iter_mut().zip(&self.mask).zip(&self.ranges).take(NUM_BAPS) {
+            *inter = masked.then(|| M::uniform(r.inter_symbols()));
         }
     }
 
     /// Masked BAP indices in coding order (groups, list order).
     pub fn coding_order(&self) -> Vec<usize> {
-        BAP_GROUPS.iter().flat_map(|g| g.iter()).map(|&b| usize::from(b) - 1).filter(|&i| self.mask[i]).collect()
+        BAP_GROUPS
+            .iter()
+            .flat_map(|g| g.iter())
+            .map(|&b| usize::from(b) - 1)
+            .filter(|&i| self.mask.get(i).copied().unwrap_or(false))
+            .collect()
     }
 }

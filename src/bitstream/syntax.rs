@@ -4,7 +4,7 @@
 
 use super::bits::{BitReader, BitWriter, EndOfData};
 use crate::bap::tables::{BAP_GROUPS, NUM_BAPS, NUM_BAP_GROUPS};
-use crate::fap::tables::{GROUP_START, NUM_FAPS, NUM_FAP_GROUPS};
+use crate::fap::tables::{group_index_ranges, GROUP_START, NUM_FAPS, NUM_FAP_GROUPS};
 
 /// `fba_object_start_code` (§1.1).
 pub const FBA_OBJECT_START_CODE: u32 = 0x0000_01BA;
@@ -293,11 +293,11 @@ impl RangeBlock {
     pub fn read(r: &mut BitReader<'_>, mask: &[bool; NUM_FAPS]) -> Result<Self, EndOfData> {
         let mut codes = vec![None; NUM_FAPS];
         let mut markers_ok = true;
-        for (i, code) in codes.iter_mut().enumerate().skip(GROUP_START[1]) {
+        for ((i, code), &masked) in codes.iter_mut().enumerate().zip(mask).skip(GROUP_START[1]) {
             if range_marker_before(i) {
                 markers_ok &= r.read_bit()?;
             }
-            if mask[i] {
+            if masked {
                 *code = Some(r.read_bits(5)? as u8);
             }
         }
@@ -307,12 +307,12 @@ impl RangeBlock {
     /// Write a block: markers at their fixed positions, a code for each masked FAP
     /// (`codes[i]`, 0 if missing).
     pub fn write(w: &mut BitWriter, mask: &[bool; NUM_FAPS], codes: &[u8; NUM_FAPS]) {
-        for i in GROUP_START[1]..NUM_FAPS {
+        for (i, (&masked, &code)) in mask.iter().zip(codes).enumerate().skip(GROUP_START[1]) {
             if range_marker_before(i) {
                 w.put_bit(true);
             }
-            if mask[i] {
-                w.put_bits(u32::from(codes[i]) & 0x1F, 5);
+            if masked {
+                w.put_bits(u32::from(code) & 0x1F, 5);
             }
         }
     }
@@ -321,8 +321,8 @@ impl RangeBlock {
 /// Whether a range block has a marker bit before FAP index `i` (0-based, >= 2): every
 /// fourth FAP of a group counting from its first (§4.2).
 pub fn range_marker_before(i: usize) -> bool {
-    let g = GROUP_START.iter().rposition(|&s| s <= i).unwrap_or(0);
-    (i - GROUP_START[g]) % 4 == 0
+    let start = GROUP_START.iter().rev().find(|&&s| s <= i).copied().unwrap_or(0);
+    (i - start) % 4 == 0
 }
 
 /// The face part of an I frame up to the range blocks (§1.4 rows 1–6).
@@ -346,8 +346,8 @@ impl FaceIntraHeader {
     /// The FAP mask these group masks give.
     pub fn mask(&self) -> [bool; NUM_FAPS] {
         let mut mask = [false; NUM_FAPS];
-        for (g, gm) in self.groups.iter().enumerate() {
-            for (k, m) in mask[GROUP_START[g]..GROUP_START[g + 1]].iter_mut().enumerate() {
+        for (gm, range) in self.groups.iter().zip(group_index_ranges()) {
+            for (k, m) in mask.get_mut(range).unwrap_or_default().iter_mut().enumerate() {
                 *m = match gm.mask_type {
                     MaskType::None => false,
                     MaskType::All => true,
@@ -372,11 +372,11 @@ impl FaceIntraHeader {
     pub fn read(r: &mut BitReader<'_>) -> Result<Self, EndOfData> {
         let fap_quant = r.read_bits(5)? as u8;
         let mut groups = [GroupMask::default(); NUM_FAP_GROUPS];
-        for (g, gm) in groups.iter_mut().enumerate() {
+        for (gm, range) in groups.iter_mut().zip(group_index_ranges()) {
             gm.marker = r.read_bit()?;
             gm.mask_type = MaskType::from_code(r.read_bits(2)?);
             if gm.mask_type.has_bits() {
-                for k in 0..(GROUP_START[g + 1] - GROUP_START[g]) {
+                for k in 0..range.len() {
                     if r.read_bit()? {
                         gm.bits |= 1 << k;
                     }
@@ -397,8 +397,8 @@ impl FaceIntraHeader {
     /// Read the range blocks whose flags are set.
     pub fn read_ranges(&mut self, r: &mut BitReader<'_>) -> Result<(), EndOfData> {
         let mask = self.mask();
-        for (k, slot) in self.ranges.iter_mut().enumerate() {
-            if self.range_flags[k] {
+        for (slot, flag) in self.ranges.iter_mut().zip(self.range_flags) {
+            if flag {
                 *slot = Some(RangeBlock::read(r, &mask)?);
             }
         }
@@ -408,11 +408,11 @@ impl FaceIntraHeader {
     /// Write everything up to the range blocks (the blocks: [`RangeBlock::write`]).
     pub fn write(&self, w: &mut BitWriter) {
         w.put_bits(u32::from(self.fap_quant) & 0x1F, 5);
-        for (g, gm) in self.groups.iter().enumerate() {
+        for (gm, range) in self.groups.iter().zip(group_index_ranges()) {
             w.put_bit(true);
             w.put_bits(gm.mask_type.code(), 2);
             if gm.mask_type.has_bits() {
-                for k in 0..(GROUP_START[g + 1] - GROUP_START[g]) {
+                for k in 0..range.len() {
                     w.put_bit(gm.bits >> k & 1 == 1);
                 }
             }
@@ -525,7 +525,10 @@ impl BapRangeBlock {
                 }
                 let i = usize::from(b) - 1;
                 if mask.get(i).copied().unwrap_or(false) {
-                    codes[i] = Some(r.read_bits(5)? as u8);
+                    let code = Some(r.read_bits(5)? as u8);
+                    if let Some(slot) = codes.get_mut(i) {
+                        *slot = code;
+                    }
                 }
             }
         }
@@ -571,7 +574,8 @@ impl BodyIntraHeader {
         let mut mask = vec![false; NUM_BAPS];
         for (gm, group) in self.groups.iter().zip(BAP_GROUPS.iter()) {
             for (j, &b) in group.iter().enumerate() {
-                mask[usize::from(b) - 1] = match gm.mask_type {
+                let Some(m) = mask.get_mut(usize::from(b) - 1) else { continue };
+                *m = match gm.mask_type {
                     MaskType::None => false,
                     MaskType::All => true,
                     MaskType::Keep | MaskType::Interpolate => gm.bits >> j & 1 == 1,
@@ -624,8 +628,8 @@ impl BodyIntraHeader {
     /// Read the blocks whose flags are set.
     pub fn read_ranges(&mut self, r: &mut BitReader<'_>) -> Result<(), EndOfData> {
         let mask = self.mask();
-        for (k, slot) in self.ranges.iter_mut().enumerate() {
-            if self.range_flags[k] {
+        for (slot, flag) in self.ranges.iter_mut().zip(self.range_flags) {
+            if flag {
                 *slot = Some(BapRangeBlock::read(r, &mask)?);
             }
         }

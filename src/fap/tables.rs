@@ -1176,6 +1176,11 @@ pub fn group_of(number: u8) -> Option<u8> {
     fap(number).map(|f| f.group)
 }
 
+/// 0-based FAP index range of each group, in group order (consecutive [`GROUP_START`] pairs).
+pub fn group_index_ranges() -> impl Iterator<Item = std::ops::Range<usize>> + Clone {
+    GROUP_START.iter().zip(GROUP_START.iter().skip(1)).map(|(&start, &end)| start..end)
+}
+
 /// FAP numbers of group g (1..=10), in order.
 pub fn group_faps(group: u8) -> std::ops::RangeInclusive<u8> {
     let g = usize::from(group).clamp(1, NUM_FAP_GROUPS);
