@@ -145,9 +145,8 @@ impl CanonicalFace {
                 }
             }
         }
-        for (eye, radius) in shape.iris_radius_cm.iter().enumerate() {
+        for (radius, &(pupil, upper, lower)) in shape.iris_radius_cm.iter().zip(&EYE_LIDS) {
             let Some(r) = radius.filter(|r| r.is_finite() && *r > 0.0) else { continue };
-            let (pupil, upper, lower) = EYE_LIDS[eye];
             let Some(&c) = p.get(&pupil) else { continue };
             for (ids, y) in [(upper, c.y + r), (lower, c.y - r)] {
                 let Some(dy) = p.get(&ids[0]).map(|v| y - v.y) else { continue };

@@ -79,10 +79,9 @@ pub struct Detection {
 pub fn anchors(cfg: &BlazeFaceConfig) -> Vec<Vec2> {
     let mut out = Vec::new();
     let mut layer = 0;
-    while layer < cfg.strides.len() {
-        let stride = cfg.strides[layer];
+    while let Some(&stride) = cfg.strides.get(layer) {
         let mut same = 0;
-        while layer + same < cfg.strides.len() && cfg.strides[layer + same] == stride {
+        while cfg.strides.get(layer + same) == Some(&stride) {
             same += 1;
         }
         let n = cfg.side.div_ceil(stride);
@@ -172,14 +171,21 @@ pub fn decode(cfg: &BlazeFaceConfig, anchors: &[Vec2], regs: &[f32], scores: &[f
             continue;
         }
         let Some(r) = regs.get(i * cfg.values_per_anchor..(i + 1) * cfg.values_per_anchor) else { break };
-        let c = *a + Vec2::new(r[0], r[1]) / side;
-        let half = Vec2::new(r[2], r[3]) / side / 2.0;
+        // Box centre offset and size, then six (x, y) keypoints.
+        let &[dx, dy, w, h, ref kps @ ..] = r else { break };
+        if kps.len() < 12 {
+            break;
+        }
+        let c = *a + Vec2::new(dx, dy) / side;
+        let half = Vec2::new(w, h) / side / 2.0;
         if !(c.is_finite() && half.is_finite() && half.x > 0.0 && half.y > 0.0) {
             continue;
         }
         let mut kp = [Vec2::ZERO; 6];
-        for (k, p) in kp.iter_mut().enumerate() {
-            *p = *a + Vec2::new(r[4 + 2 * k], r[5 + 2 * k]) / side;
+        for (p, xy) in kp.iter_mut().zip(kps.chunks_exact(2)) {
+            if let &[x, y] = xy {
+                *p = *a + Vec2::new(x, y) / side;
+            }
         }
         cands.push(Detection {
             rect: Rect { x0: c.x - half.x, y0: c.y - half.y, x1: c.x + half.x, y1: c.y + half.y },
@@ -255,5 +261,23 @@ mod tests {
         // zero-size box is rejected rather than producing a degenerate face
         assert!(decode(&BLAZEFACE, &a, &regs, &scores).is_empty());
         assert!(decode(&BLAZEFACE, &a, &regs[..10], &scores).is_empty());
+    }
+
+    #[test]
+    fn decode_with_too_few_values_per_anchor_finds_nothing() {
+        // A valid box but only 8 values per anchor: no room for the six keypoints.
+        let cfg = BlazeFaceConfig { values_per_anchor: 8, ..BLAZEFACE };
+        let a = anchors(&cfg);
+        let mut regs = vec![0.0f32; a.len() * 8];
+        regs[2] = 20.0;
+        regs[3] = 20.0;
+        let mut scores = vec![-10.0f32; a.len()];
+        scores[0] = 5.0;
+        assert!(decode(&cfg, &a, &regs, &scores).is_empty());
+        // The same box with room for its keypoints is found.
+        let mut regs16 = vec![0.0f32; a.len() * 16];
+        regs16[2] = 20.0;
+        regs16[3] = 20.0;
+        assert_eq!(decode(&BLAZEFACE, &anchors(&BLAZEFACE), &regs16, &scores).len(), 1);
     }
 }

@@ -253,8 +253,8 @@ pub fn compute_frame(
     // Head 48-50 (AU).
     if let Some(h) = current_extras.head.filter(|_| wanted(48)) {
         let h0 = neutral_extras.head.unwrap_or([0.0; 3]);
-        for (k, n) in [48u8, 49, 50].into_iter().enumerate() {
-            if let Some(v) = to_fapu(f64::from(h[k] - h0[k]) / fapu.au) {
+        for ((n, hk), h0k) in [48u8, 49, 50].into_iter().zip(h).zip(h0) {
+            if let Some(v) = to_fapu(f64::from(hk - h0k) / fapu.au) {
                 frame.set(n, v);
             }
         }

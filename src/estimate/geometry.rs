@@ -208,9 +208,9 @@ pub fn fit_similarity_3d(src: &[Vec3], dst: &[Vec3]) -> Option<(Mat3, f32, Vec3)
     for (s, d) in src.iter().zip(dst).take(n) {
         let (s, d) = (*s - cs, *d - cd);
         let (s, d) = ([s.x, s.y, s.z].map(f64::from), [d.x, d.y, d.z].map(f64::from));
-        for i in 0..3 {
-            for j in 0..3 {
-                m[i][j] += s[i] * d[j];
+        for (row, si) in m.iter_mut().zip(s) {
+            for (cell, dj) in row.iter_mut().zip(d) {
+                *cell += si * dj;
             }
         }
         ss += s.iter().map(|v| v * v).sum::<f64>();
@@ -239,6 +239,9 @@ pub fn fit_similarity_3d(src: &[Vec3], dst: &[Vec3]) -> Option<(Mat3, f32, Vec3)
     (scale.is_finite() && scale > 0.0 && t.is_finite()).then_some((r, scale, t))
 }
 
+// Every index below is a loop variable over 0..4 (or `best`, the argmax of such a loop) into
+// a 4x4 array: in bounds by construction. Cyclic Jacobi needs the (p, q) element pairs.
+#[allow(clippy::indexing_slicing)]
 fn largest_eigenvector4(mut a: [[f64; 4]; 4]) -> Option<[f64; 4]> {
     let mut v = [[0.0f64; 4]; 4];
     for (i, row) in v.iter_mut().enumerate() {

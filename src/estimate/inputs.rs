@@ -21,7 +21,7 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
                 mark = ni;
                 pi += 1;
             }
-            Some(&c) if c == '?' || c == n[ni] => {
+            Some(&c) if c == '?' || n.get(ni) == Some(&c) => {
                 pi += 1;
                 ni += 1;
             }
@@ -35,7 +35,7 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
             },
         }
     }
-    p[pi.min(p.len())..].iter().all(|&c| c == '*')
+    p.get(pi..).unwrap_or_default().iter().all(|&c| c == '*')
 }
 
 fn is_photo(p: &Path) -> bool {

@@ -61,9 +61,12 @@ impl IrisModel {
         })?;
         let pts: Vec<Vec2> = iris
             .chunks_exact(3)
-            .map(|c| {
-                let x = if mirror { side - c[0] } else { c[0] };
-                map.transform_point2(Vec2::new(x, c[1]))
+            .filter_map(|c| match *c {
+                [cx, cy, _] => {
+                    let x = if mirror { side - cx } else { cx };
+                    Some(map.transform_point2(Vec2::new(x, cy)))
+                }
+                _ => None, // chunks_exact(3): never
             })
             .collect();
         let Some((&c, rim)) = pts.split_first() else { return Ok(None) };

@@ -80,9 +80,12 @@ impl FaceMesh {
         let zscale = roi.size / side;
         let points = lm
             .chunks_exact(3)
-            .map(|c| {
-                let p = map.transform_point2(Vec2::new(c[0], c[1]));
-                Vec3::new(p.x, p.y, c[2] * zscale)
+            .filter_map(|c| match *c {
+                [x, y, z] => {
+                    let p = map.transform_point2(Vec2::new(x, y));
+                    Some(Vec3::new(p.x, p.y, z * zscale))
+                }
+                _ => None, // chunks_exact(3): never
             })
             .collect();
         Ok(MeshLandmarks { points, presence, roi })

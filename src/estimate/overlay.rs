@@ -41,8 +41,8 @@ pub fn draw(photo: &RgbImage, located: &Located) -> RgbImage {
             }
         }
         for c in &s.contours {
-            for w in c.windows(2) {
-                draw_line_segment_mut(&mut img, (w[0].x, w[0].y), (w[1].x, w[1].y), CONTOUR);
+            for (a, b) in c.iter().zip(c.iter().skip(1)) {
+                draw_line_segment_mut(&mut img, (a.x, a.y), (b.x, b.y), CONTOUR);
             }
         }
     }

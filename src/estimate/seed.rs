@@ -197,9 +197,9 @@ fn extreme(pts: &[(f32, f32)], key: impl Fn(&(f32, f32)) -> f32, max: bool) -> O
 pub fn locate_regions(img: &RgbImage, regions: &FaceRegions) -> SeedResult {
     let grey = image::imageops::grayscale(img);
     let mut out = SeedResult { regions: Some(*regions), ..SeedResult::default() };
-    for side in 0..2 {
-        brow(&grey, &regions.brows[side], side, &mut out);
-        eye(&grey, &regions.eyes[side], side, &mut out);
+    for (side, (b, e)) in regions.brows.iter().zip(&regions.eyes).enumerate() {
+        brow(&grey, b, side, &mut out);
+        eye(&grey, e, side, &mut out);
     }
     mouth(&grey, &regions.mouth, &mut out);
     out
