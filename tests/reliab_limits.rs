@@ -30,7 +30,7 @@ fn vrml_200_mb_of_nested_groups_stops_at_the_depth_cap() {
     match &e.kind {
         ErrorKind::Limit { what, limit, hint } => {
             assert_eq!((*what, *limit), ("nesting depth", ParseLimits::default().max_depth as u64));
-            assert!(hint.contains("max_depth") && hint.contains("--max-depth"), "{hint}");
+            assert!(hint.contains("max_depth") && hint.contains("--max-vrml-depth"), "{hint}");
         }
         k => panic!("expected a limit error, got {k:?}"),
     }

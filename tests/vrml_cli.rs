@@ -127,3 +127,42 @@ fn tovrmlx3d_reads_the_same_geometry() {
         }
     }
 }
+
+/// The global `--max-vrml-*` flags reach every VRML reader (here `fba inspect`, which loads an
+/// avatar) and the limit error names the flag that raises it.
+#[test]
+fn vrml_limit_flags_apply_to_every_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let deep = dir.path().join("deep.wrl");
+    let mut text = String::from("#VRML V2.0 utf8\n");
+    text.push_str(&"Group { children [ ".repeat(12));
+    text.push_str(&"] } ".repeat(12));
+    std::fs::write(&deep, text).unwrap();
+    let out = fba().args(["inspect", deep.to_str().unwrap(), "--max-vrml-depth", "8"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("deep.wrl") && err.contains("nesting depth 8") && err.contains("--max-vrml-depth"), "{err}");
+    // Raised, the same file parses (it has no face, which inspect reports without failing
+    // on the depth).
+    let out = fba().args(["--max-vrml-depth", "50", "inspect", deep.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("nesting depth"), "{err}");
+    // `fba vrml --max-depth` still works and wins over the global flag.
+    let rewritten = dir.path().join("out.wrl");
+    let out = fba()
+        .args([
+            "--max-vrml-depth",
+            "50",
+            "vrml",
+            deep.to_str().unwrap(),
+            "-o",
+            rewritten.to_str().unwrap(),
+            "--max-depth",
+            "4",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nesting depth 4"));
+    assert!(!rewritten.exists());
+}

@@ -31,6 +31,9 @@ pub struct Cli {
     /// Input size limits of the parameter-file readers.
     #[command(flatten)]
     pub param_limits: limits::ParamLimitArgs,
+    /// Limits of the VRML97 parser.
+    #[command(flatten)]
+    pub vrml_limits: limits::VrmlLimitArgs,
 }
 
 /// Subcommands.
@@ -92,6 +95,7 @@ pub fn main() -> ExitCode {
 /// Run one parsed command.
 pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
     cli.param_limits.apply();
+    cli.vrml_limits.apply();
     match cli.command {
         Command::Demo(a) => demo::run_cli(a),
         Command::Faps => {

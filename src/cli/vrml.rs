@@ -14,15 +14,16 @@ pub struct VrmlArgs {
     /// Output file (written atomically).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Maximum node nesting depth accepted.
-    #[arg(long, default_value_t = ParseLimits::default().max_depth)]
-    pub max_depth: usize,
+    /// Maximum node nesting depth accepted (same as the global --max-vrml-depth) [default: 200].
+    #[arg(long)]
+    pub max_depth: Option<usize>,
 }
 
 /// Run the command.
 pub fn run(args: &VrmlArgs) -> Result<(), Box<dyn std::error::Error>> {
     let bytes = crate::io::read_file(&args.input)?;
-    let limits = ParseLimits { max_depth: args.max_depth, ..ParseLimits::default() };
+    let defaults = ParseLimits::default();
+    let limits = ParseLimits { max_depth: args.max_depth.unwrap_or(defaults.max_depth), ..defaults };
     let scene = crate::vrml::parse_with_limits(&bytes, &args.input.display().to_string(), limits)?;
     let text = crate::vrml::write(&scene);
     crate::io::write_atomic(&args.output, text.as_bytes())?;

@@ -32,14 +32,32 @@ pub struct ParseLimits {
 ///   540 MB for untyped numbers (f64) and 800 MB for MFString of empty strings, the worst
 ///   case per value (24 bytes); without it, many fields under `max_values` each could add up
 ///   to several times the input size.
-impl Default for ParseLimits {
-    fn default() -> Self {
-        ParseLimits { max_depth: 200, max_nodes: 1 << 20, max_values: 1 << 24, max_total_values: 1 << 25 }
+impl ParseLimits {
+    /// The built-in defaults (see above).
+    pub const BUILT_IN: ParseLimits =
+        ParseLimits { max_depth: 200, max_nodes: 1 << 20, max_values: 1 << 24, max_total_values: 1 << 25 };
+
+    /// Make `limits` what [`ParseLimits::default`] returns in this process from now on (the
+    /// CLI's global `--max-vrml-*` flags; every VRML reader, the avatar loader included,
+    /// starts from the default).
+    pub fn set_process_default(limits: ParseLimits) {
+        if let Ok(mut g) = PROCESS_LIMITS.write() {
+            *g = limits;
+        }
     }
 }
 
-/// Hint strings for the error messages.
-pub(crate) const HINT_DEPTH: &str = "ParseLimits::max_depth, fba vrml --max-depth";
-pub(crate) const HINT_NODES: &str = "ParseLimits::max_nodes";
-pub(crate) const HINT_VALUES: &str = "ParseLimits::max_values";
-pub(crate) const HINT_TOTAL_VALUES: &str = "ParseLimits::max_total_values";
+static PROCESS_LIMITS: std::sync::RwLock<ParseLimits> = std::sync::RwLock::new(ParseLimits::BUILT_IN);
+
+impl Default for ParseLimits {
+    /// [`ParseLimits::BUILT_IN`] unless [`ParseLimits::set_process_default`] changed them.
+    fn default() -> Self {
+        PROCESS_LIMITS.read().map(|g| *g).unwrap_or(ParseLimits::BUILT_IN)
+    }
+}
+
+/// Hint strings for the error messages: the library field and the CLI flag.
+pub(crate) const HINT_DEPTH: &str = "ParseLimits::max_depth, fba --max-vrml-depth";
+pub(crate) const HINT_NODES: &str = "ParseLimits::max_nodes, fba --max-vrml-nodes";
+pub(crate) const HINT_VALUES: &str = "ParseLimits::max_values, fba --max-vrml-values";
+pub(crate) const HINT_TOTAL_VALUES: &str = "ParseLimits::max_total_values, fba --max-vrml-total-values";
