@@ -163,28 +163,20 @@ pub(crate) fn choose_ranges(
 
 /// The error for BAP index `i` of frame `j` needing more than range code `c` allows.
 fn out_of_range(seq: &BapSequence, plan: &[PlannedBody], j: usize, i: usize, c: u8, scaler: i32) -> EncodeError {
-    let lim = quant::range_limit(c, scaler);
     let (Some(p), Some(f)) = (plan.get(j), seq.frames.get(j)) else {
         return EncodeError::Setting(format!("internal: BAP frame {j} is not planned"));
     };
     // The previous reconstruction for a P frame (none before frame 0).
-    let prev = if p.intra {
-        0
-    } else {
-        j.checked_sub(1).and_then(|q| plan.get(q)).and_then(|q| q.rec.values.get(i)).copied().unwrap_or(0)
-    };
-    EncodeError::OutOfRange {
+    let prev = j.checked_sub(1).and_then(|q| plan.get(q)).and_then(|q| q.rec.values.get(i)).copied();
+    let wanted = super::encode::ParamWanted {
         frame: j,
         number: f.number,
-        param: bap_label(i as u16 + 1),
-        what: if p.intra { "value" } else { "difference" },
-        value: i64::from(f.values.get(i).copied().unwrap_or(0)) - i64::from(prev),
-        level: i64::from(p.levels.get(i).copied().unwrap_or(0)),
-        kind: if p.intra { "I" } else { "P" },
-        min: -i64::from(lim),
-        max: i64::from(lim),
-        code: c,
-    }
+        intra: p.intra,
+        value: f.values.get(i).copied().unwrap_or(0),
+        prev: prev.unwrap_or(0),
+        level: p.levels.get(i).copied().unwrap_or(0),
+    };
+    wanted.out_of_range(bap_label(i as u16 + 1), c, scaler)
 }
 
 /// The body part of frame k: I-frame header with all four range blocks (VQ-31), then the

@@ -709,27 +709,56 @@ fn choose_ranges_scheduled(
 
 /// The error for FAP index `i` of frame `j` needing more than range code `c` allows.
 fn fap_out_of_range(seq: &FapSequence, plan: &[PlannedFrame], j: usize, i: usize, c: u8, scaler: i32) -> EncodeError {
-    let lim = quant::range_limit(c, scaler);
     let (Some(p), Some(f)) = (plan.get(j), seq.frames.get(j)) else {
         return EncodeError::Setting(format!("internal: frame {j} is not planned"));
     };
     // The previous reconstruction for a P frame (none before frame 0).
-    let prev = if p.intra {
-        0
-    } else {
-        j.checked_sub(1).and_then(|q| plan.get(q)).and_then(|q| q.rec.values.get(i)).copied().unwrap_or(0)
-    };
-    EncodeError::OutOfRange {
+    let prev = j.checked_sub(1).and_then(|q| plan.get(q)).and_then(|q| q.rec.values.get(i)).copied();
+    let wanted = ParamWanted {
         frame: j,
         number: f.number,
-        param: fap_label(i as u8 + 1),
-        what: if p.intra { "value" } else { "difference" },
-        value: i64::from(f.values.get(i).copied().unwrap_or(0)) - i64::from(prev),
-        level: i64::from(p.levels.get(i).copied().unwrap_or(0)),
-        kind: if p.intra { "I" } else { "P" },
-        min: -i64::from(lim),
-        max: i64::from(lim),
-        code: c,
+        intra: p.intra,
+        value: f.values.get(i).copied().unwrap_or(0),
+        prev: prev.unwrap_or(0),
+        level: p.levels.get(i).copied().unwrap_or(0),
+    };
+    wanted.out_of_range(fap_label(i as u8 + 1), c, scaler)
+}
+
+/// What a frame wanted to code for one parameter, for [`EncodeError::OutOfRange`] (shared by
+/// the face and body parts).
+pub(super) struct ParamWanted {
+    /// Frame index.
+    pub frame: usize,
+    /// Frame number.
+    pub number: u32,
+    /// I frame (values) or P frame (differences to `prev`).
+    pub intra: bool,
+    /// The value asked for.
+    pub value: i32,
+    /// The previous reconstruction (used only for a P frame).
+    pub prev: i32,
+    /// The quantised level.
+    pub level: i32,
+}
+
+impl ParamWanted {
+    /// The error for needing more than range code `c` (at `scaler`) allows.
+    pub fn out_of_range(&self, param: String, c: u8, scaler: i32) -> EncodeError {
+        let lim = quant::range_limit(c, scaler);
+        let prev = if self.intra { 0 } else { self.prev };
+        EncodeError::OutOfRange {
+            frame: self.frame,
+            number: self.number,
+            param,
+            what: if self.intra { "value" } else { "difference" },
+            value: i64::from(self.value) - i64::from(prev),
+            level: i64::from(self.level),
+            kind: if self.intra { "I" } else { "P" },
+            min: -i64::from(lim),
+            max: i64::from(lim),
+            code: c,
+        }
     }
 }
 
