@@ -198,8 +198,13 @@ impl Writer {
     }
 
     fn strings(&mut self, v: &[String], level: usize) {
+        // One string still in brackets: in a field the reader does not know the type of (an
+        // undeclared Script field, an unknown node), a bare string reads back as an SFString
+        // (found by the vrml_parse fuzz target, 2026-12-15).
         if let [only] = v {
+            self.out.push_str("[ ");
             fmt_string(&mut self.out, only);
+            self.out.push_str(" ]");
             return;
         }
         self.out.push('[');
