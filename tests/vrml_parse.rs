@@ -235,3 +235,18 @@ fn built_scene_writes_and_parses() {
     assert!(text.contains("ROUTE CLOCK.fraction_changed TO I.set_fraction"), "{text}");
     assert_eq!(vrml::parse(text.as_bytes(), "built").unwrap(), scene);
 }
+
+/// Fuzz findings of 2026-12-15 (`fuzz/corpus/vrml_parse/regressions/`): a field set before it
+/// is declared in the same node is refused at the declaration; a one-string MFString in an
+/// untyped field survives the round trip as an MFString.
+#[test]
+fn declared_after_use_is_refused_and_one_string_lists_round_trip() {
+    let e = err("#VRML V2.0 utf8\nScript {\n  x 0.4\n  field MFTime x [ 1 ]\n}\n");
+    assert!(matches!(e.kind, ErrorKind::Syntax { .. }), "{e}");
+    assert_eq!((e.line, e.column), (4, 3), "{e}");
+    assert!(e.to_string().contains("field 'x'"), "{e}");
+    let text = b"#VRML V2.0 utf8\nScript { info [ \"only\" ] }\n";
+    let scene = vrml::parse(text, "one.wrl").unwrap();
+    let again = vrml::parse(vrml::write(&scene).as_bytes(), "again.wrl").unwrap();
+    assert_eq!(again, scene);
+}

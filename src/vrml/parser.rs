@@ -276,7 +276,14 @@ impl<'s> Parser<'s> {
                 continue;
             }
             if let Some((r, access)) = access_keyword(i) {
+                let at = i;
                 let (r, decl) = self.interface_decl(ws(r), access, true)?;
+                // A field set before its declaration was read without its type; the writer puts
+                // declarations first, so accepting it would change the tree on a round trip
+                // (vrml_parse fuzz finding, 2026-12-15).
+                if node.fields.iter().any(|f| f.name == decl.name) {
+                    return expected(at, &format!("a declaration before any use of field '{}'", decl.name));
+                }
                 node.interface.push(decl);
                 i = ws(r);
                 continue;
