@@ -14,25 +14,14 @@
 //! `valgrind --tool=callgrind` (see BENCHMARKS.md, `## animate (engine)`).
 
 use std::path::Path;
-use std::time::Duration;
 
 use criterion::{black_box, Criterion, Throughput};
 use fba::animate::fixture::{self, FixtureSize};
 use fba::animate::{Engine, FapState};
 use fba::face::Avatar;
 
-/// CPU time of the calling thread. The project machine is shared by several builds, so wall
-/// time mostly measures the wait for a core; the `*_cpu` benches report the time the engine
-/// actually ran.
-fn thread_cpu_time() -> Duration {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: clock_gettime writes one timespec to a valid pointer.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    if rc != 0 {
-        return Duration::ZERO;
-    }
-    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
-}
+mod common;
+use common::thread_cpu_time;
 
 fn sample_avatar() -> Avatar {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/avatar.wrl");

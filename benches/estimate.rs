@@ -6,8 +6,6 @@
 //! estimator runs on one thread (tract runs each network single-threaded; rayon only spreads
 //! photos of a batch).
 
-use std::time::Duration;
-
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fba::estimate::iris::IrisModel;
 use fba::estimate::mesh::FaceMesh;
@@ -15,16 +13,8 @@ use fba::estimate::model::ModelPaths;
 use fba::estimate::sequence::{frame_faps, photo_points, SequenceOptions};
 use fba::estimate::{Estimator, EstimatorOptions, Method};
 
-/// CPU time of the calling thread.
-fn thread_cpu_time() -> Duration {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: clock_gettime writes one timespec to a valid pointer.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    if rc != 0 {
-        return Duration::ZERO;
-    }
-    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
-}
+mod common;
+use common::thread_cpu_time;
 
 /// Criterion's `iter_custom` on thread CPU time.
 fn cpu<O>(c: &mut Criterion, name: &str, mut f: impl FnMut() -> O) {

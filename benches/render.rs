@@ -9,22 +9,14 @@
 //! subject: it fills more of the picture than the sample avatar.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fba::face::{Avatar, Pose};
 use fba::render::{neutral_pose, synthetic, RenderOptions, Renderer};
 
-/// CPU time of the calling thread.
-fn thread_cpu_time() -> Duration {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: clock_gettime writes one timespec to a valid pointer.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    if rc != 0 {
-        return Duration::ZERO;
-    }
-    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
-}
+mod common;
+use common::thread_cpu_time;
 
 fn bench_subject(c: &mut Criterion, name: &str, avatar: &Avatar, pose: &Pose) {
     let mut group = c.benchmark_group("render_640x480");
