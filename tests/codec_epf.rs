@@ -4,7 +4,6 @@
 //! reach the stream and decode back.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
 
 use fba::bitstream::{decode, encode_epf, DecoderOptions, EncodeError, EncoderSettings};
 use fba::fap::epf::parse_epf;
@@ -12,9 +11,8 @@ use fba::fap::file::read_fap_file;
 use fba::fap::tables::GROUP_START;
 use fba::fap::{FapFrame, FapSequence};
 
-fn dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/fba")
-}
+mod common;
+use common::{face_vectors, vector_dir as dir};
 
 /// `FMT` arguments for a frame's mask: per group 0 (empty), 3 (full), else 1/2 and the bits.
 fn fmt_line(f: &FapFrame) -> String {
@@ -65,23 +63,14 @@ fn epf_for(seq: &FapSequence, q: u8, ip: usize) -> String {
 #[test]
 fn an_epf_of_the_automatic_decisions_reproduces_every_face_vector() {
     let mut checked = 0;
-    for e in std::fs::read_dir(dir()).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().and_then(|x| x.to_str()) != Some("fba") {
-            continue;
-        }
-        let stem = p.file_stem().unwrap().to_str().unwrap().to_string();
-        let parts: Vec<&str> = stem.rsplitn(3, '_').collect();
-        let ip: usize = parts[0].strip_prefix("ip").unwrap().parse().unwrap();
-        let q: u8 = parts[1].strip_prefix('q').unwrap().parse().unwrap();
-        let input = if dir().join(format!("fap/{stem}.fap")).exists() { stem.clone() } else { parts[2].to_string() };
+    for (stem, input, q, ip) in face_vectors() {
         let seq = read_fap_file(dir().join(format!("fap/{input}.fap"))).unwrap().sequence;
         let text = epf_for(&seq, q, ip);
         let epf = parse_epf(text.as_bytes(), "generated.epf").unwrap_or_else(|e| panic!("{stem}: {e}"));
         // Settings that differ from the EPF's must not matter.
         let settings = EncoderSettings { fap_quant: 7, intra_period: 3, ..EncoderSettings::default() };
         let enc = encode_epf(&epf, Some(&seq), None, &settings).unwrap_or_else(|e| panic!("{stem}: {e}"));
-        let want = std::fs::read(&p).unwrap();
+        let want = std::fs::read(dir().join(format!("{stem}.fba"))).unwrap();
         assert!(
             enc.bytes == want,
             "{stem}: EPF encoding differs from the vector ({} vs {} bytes)",
@@ -274,29 +263,24 @@ fn the_cli_takes_an_epf() {
     let epf = tmp.path().join("run.epf");
     std::fs::write(&epf, epf_for(&seq, 2, 10)).unwrap();
     let out = tmp.path().join("out.fba");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
-        .arg("encode")
-        .arg(dir().join("fap/anger.fap"))
-        .arg("--epf")
-        .arg(&epf)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let encode = || {
+        std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
+            .arg("encode")
+            .arg(dir().join("fap/anger.fap"))
+            .arg("--epf")
+            .arg(&epf)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = encode();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read(&out).unwrap() == std::fs::read(dir().join("anger_q2_ip10.fba")).unwrap());
     // A broken EPF names the file and the line, and writes nothing.
     std::fs::write(&epf, "FBM 1\nFFR 0\nISI 1\nFQU 99\n").unwrap();
     std::fs::remove_file(&out).unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
-        .arg("encode")
-        .arg(dir().join("fap/anger.fap"))
-        .arg("--epf")
-        .arg(&epf)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = encode();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("run.epf") && err.contains('4'), "{err}");
     assert!(!out.exists());

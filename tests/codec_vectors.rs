@@ -2,36 +2,12 @@
 //! exactly, and encoding `fap/NAME.fap` with the vector's settings reproduces the `.fba` byte
 //! for byte (README there).
 
-use std::path::{Path, PathBuf};
-
 use fba::bitstream::{decode, decode_with, encode, model::LinearModel, DecoderOptions, EncoderSettings};
 use fba::fap::file::read_fap_file;
 use fba::fap::FapSequence;
 
-fn dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/fba")
-}
-
-/// (stream stem, input stem, fap_quant, intra period) parsed from `NAME_qQ_ipP`.
-fn vectors() -> Vec<(String, String, u8, usize)> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir()).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().and_then(|x| x.to_str()) != Some("fba") {
-            continue;
-        }
-        let stem = p.file_stem().unwrap().to_str().unwrap().to_string();
-        let parts: Vec<&str> = stem.rsplitn(3, '_').collect();
-        let ip: usize = parts[0].strip_prefix("ip").unwrap().parse().unwrap();
-        let q: u8 = parts[1].strip_prefix('q').unwrap().parse().unwrap();
-        let name = parts[2].to_string();
-        let input = if dir().join(format!("fap/{stem}.fap")).exists() { stem.clone() } else { name };
-        out.push((stem, input, q, ip));
-    }
-    out.sort();
-    assert!(out.len() >= 10, "expected the 10 face vectors, found {}", out.len());
-    out
-}
+mod common;
+use common::{face_vectors as vectors, vector_dir as dir};
 
 fn assert_same_frames(got: &FapSequence, want: &FapSequence, what: &str) {
     assert_eq!(got.frames.len(), want.frames.len(), "{what}: frame count");
