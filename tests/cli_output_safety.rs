@@ -10,6 +10,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+mod common;
+
 const PRECIOUS: &[u8] = b"precious existing output\n";
 
 fn root() -> PathBuf {
@@ -158,41 +160,9 @@ fn deform_keeps_output_on_error() {
     );
 }
 
-/// A head OBJ and its points JSON, made as `tests/rig_sample_file.rs` does from the sample
-/// generator input.
-fn rig_inputs() -> (Vec<u8>, Vec<u8>) {
-    use fba::face::obj::{write_obj, ObjMesh};
-    let head = fba::rig::sample::build_head(&root().join("samples/avatar/sample.json")).unwrap();
-    let meshes: Vec<ObjMesh<'_>> = head.geometries.iter().map(ObjMesh::from).collect();
-    let dir = tempfile::tempdir().unwrap();
-    let obj = dir.path().join("head.obj");
-    write_obj(&obj, &meshes).unwrap();
-    let mut points = serde_json::Map::new();
-    for (label, p) in &head.points.points {
-        let v = match p {
-            None => serde_json::Value::Null,
-            Some(fba::rig::points::PointRef::SkinVertex(v)) => (*v).into(),
-            Some(fba::rig::points::PointRef::MeshVertex { mesh, vertex }) => {
-                serde_json::json!({ "mesh": mesh, "vertex": vertex })
-            }
-            Some(fba::rig::points::PointRef::Coords(c)) => serde_json::json!(c),
-        };
-        points.insert(label.clone(), v);
-    }
-    let doc = serde_json::json!({
-        "skin": "head",
-        "parts": {
-            "left_eye": ["l_eye", "l_iris", "l_pupil"], "right_eye": ["r_eye", "r_iris", "r_pupil"],
-            "upper_teeth": "upper_teeth", "lower_teeth": "lower_teeth", "tongue": "tongue", "mouth": "mouth"
-        },
-        "points": points,
-    });
-    (std::fs::read(&obj).unwrap(), serde_json::to_vec_pretty(&doc).unwrap())
-}
-
 #[test]
 fn rig_keeps_output_on_error() {
-    let (obj, points) = rig_inputs();
+    let (obj, points) = common::rig_inputs();
     let b = Bench::new(
         "out.wrl",
         &[

@@ -4,10 +4,11 @@
 use std::path::Path;
 use std::process::Command;
 
-use fba::face::obj::{write_obj, ObjMesh};
 use fba::face::Avatar;
 use fba::rig::io::{avatar_text, SAMPLE_NOTICE};
-use fba::rig::sample::{build_head, build_sample};
+use fba::rig::sample::build_sample;
+
+mod common;
 
 #[test]
 fn rebuilding_gives_the_committed_file() {
@@ -64,34 +65,11 @@ fn view3dscene_loads_the_sample() {
 #[test]
 fn fba_rig_on_an_obj_head() {
     let dir = tempfile::tempdir().unwrap();
-    let head = build_head(Path::new("samples/avatar/sample.json")).unwrap();
-    let meshes: Vec<ObjMesh<'_>> = head.geometries.iter().map(ObjMesh::from).collect();
+    let (obj_bytes, points_bytes) = common::rig_inputs();
     let obj = dir.path().join("head.obj");
-    write_obj(&obj, &meshes).unwrap();
-    // Points as JSON: the same references the sample builder produced (skin vertices, mesh
-    // vertices and coordinates).
-    let mut points = serde_json::Map::new();
-    for (label, p) in &head.points.points {
-        let v = match p {
-            None => serde_json::Value::Null,
-            Some(fba::rig::points::PointRef::SkinVertex(v)) => (*v).into(),
-            Some(fba::rig::points::PointRef::MeshVertex { mesh, vertex }) => {
-                serde_json::json!({ "mesh": mesh, "vertex": vertex })
-            }
-            Some(fba::rig::points::PointRef::Coords(c)) => serde_json::json!(c),
-        };
-        points.insert(label.clone(), v);
-    }
-    let doc = serde_json::json!({
-        "skin": "head",
-        "parts": {
-            "left_eye": ["l_eye", "l_iris", "l_pupil"], "right_eye": ["r_eye", "r_iris", "r_pupil"],
-            "upper_teeth": "upper_teeth", "lower_teeth": "lower_teeth", "tongue": "tongue", "mouth": "mouth"
-        },
-        "points": points,
-    });
+    std::fs::write(&obj, obj_bytes).unwrap();
     let pts = dir.path().join("points.json");
-    std::fs::write(&pts, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    std::fs::write(&pts, points_bytes).unwrap();
     let wrl = dir.path().join("avatar.wrl");
     let report = dir.path().join("report.json");
     let status = Command::new(env!("CARGO_BIN_EXE_fba"))

@@ -1,4 +1,6 @@
-//! Shared by the integration tests that walk the reference face vectors (`mod common;`).
+//! Shared by several integration tests (`mod common;`): the reference face vectors and the
+//! inputs of `fba rig` made from the sample generator. Each test crate uses part of it.
+#![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 
@@ -29,4 +31,38 @@ pub fn face_vectors() -> Vec<(String, String, u8, usize)> {
     out.sort();
     assert!(out.len() >= 10, "expected the 10 face vectors, found {}", out.len());
     out
+}
+
+/// A head OBJ and its points JSON for `fba rig`, made from the sample generator input
+/// (`samples/avatar/sample.json`): the same references the sample builder produced (skin
+/// vertices, mesh vertices and coordinates).
+pub fn rig_inputs() -> (Vec<u8>, Vec<u8>) {
+    use fba::face::obj::{write_obj, ObjMesh};
+    let head = fba::rig::sample::build_head(&Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/avatar/sample.json"))
+        .unwrap();
+    let meshes: Vec<ObjMesh<'_>> = head.geometries.iter().map(ObjMesh::from).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("head.obj");
+    write_obj(&obj, &meshes).unwrap();
+    let mut points = serde_json::Map::new();
+    for (label, p) in &head.points.points {
+        let v = match p {
+            None => serde_json::Value::Null,
+            Some(fba::rig::points::PointRef::SkinVertex(v)) => (*v).into(),
+            Some(fba::rig::points::PointRef::MeshVertex { mesh, vertex }) => {
+                serde_json::json!({ "mesh": mesh, "vertex": vertex })
+            }
+            Some(fba::rig::points::PointRef::Coords(c)) => serde_json::json!(c),
+        };
+        points.insert(label.clone(), v);
+    }
+    let doc = serde_json::json!({
+        "skin": "head",
+        "parts": {
+            "left_eye": ["l_eye", "l_iris", "l_pupil"], "right_eye": ["r_eye", "r_iris", "r_pupil"],
+            "upper_teeth": "upper_teeth", "lower_teeth": "lower_teeth", "tongue": "tongue", "mouth": "mouth"
+        },
+        "points": points,
+    });
+    (std::fs::read(&obj).unwrap(), serde_json::to_vec_pretty(&doc).unwrap())
 }
