@@ -199,16 +199,17 @@ impl ShadeMaterial {
         let clamp = |v: Vec3| if v.is_finite() { v.clamp(Vec3::ZERO, Vec3::ONE) } else { Vec3::ZERO };
         let unit = |v: f32| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 };
         let specular = clamp(m.specular);
+        // VRML: exponent = 128 x shininess; at least 1 so shininess 0 is a broad lobe rather
+        // than a constant.
+        let exponent = (unit(m.shininess) * 128.0).max(1.0);
         ShadeMaterial {
             diffuse: clamp(m.diffuse),
             specular,
             emissive: clamp(m.emissive),
             ambient: unit(m.ambient_intensity),
-            // VRML: exponent = 128 x shininess; at least 1 so shininess 0 is a broad lobe
-            // rather than a constant.
-            exponent: (unit(m.shininess) * 128.0).max(1.0),
+            exponent,
             has_specular: specular.max_element() > 0.0,
-            lobe: SpecularLobe::new((unit(m.shininess) * 128.0).max(1.0), specular.max_element()),
+            lobe: SpecularLobe::new(exponent, specular.max_element()),
         }
     }
 }
