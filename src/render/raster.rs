@@ -132,9 +132,9 @@ impl Default for RenderOptions {
 /// A VRML Material prepared for shading.
 #[derive(Clone, Debug)]
 struct ShadeMaterial {
-    diffuse: Vec3,
-    specular: Vec3,
-    emissive: Vec3,
+    diffuse: Vec3A,
+    specular: Vec3A,
+    emissive: Vec3A,
     ambient: f32,
     exponent: f32,
     has_specular: bool,
@@ -203,9 +203,9 @@ impl ShadeMaterial {
         // than a constant.
         let exponent = (unit(m.shininess) * 128.0).max(1.0);
         ShadeMaterial {
-            diffuse: clamp(m.diffuse),
-            specular,
-            emissive: clamp(m.emissive),
+            diffuse: clamp(m.diffuse).into(),
+            specular: specular.into(),
+            emissive: clamp(m.emissive).into(),
             ambient: unit(m.ambient_intensity),
             exponent,
             has_specular: specular.max_element() > 0.0,
@@ -217,17 +217,17 @@ impl ShadeMaterial {
 /// A light prepared for shading (world-space direction).
 #[derive(Clone, Copy, Debug)]
 struct WorldLight {
-    l: Vec3,
-    diffuse: Vec3,
-    ambient: Vec3,
+    l: Vec3A,
+    diffuse: Vec3A,
+    ambient: Vec3A,
 }
 
 /// One vertex during clipping.
 #[derive(Clone, Copy, Debug, Default)]
 struct ClipVert {
     clip: Vec4,
-    pos: Vec3,
-    nrm: Vec3,
+    pos: Vec3A,
+    nrm: Vec3A,
     uv: Vec2,
 }
 
@@ -312,8 +312,8 @@ fn project(c: Vec4, sw: f32, sh: f32) -> Option<ScreenVert> {
 /// What shading needs of one triangle corner.
 #[derive(Clone, Copy, Debug, Default)]
 struct Corner {
-    pos: Vec3,
-    nrm: Vec3,
+    pos: Vec3A,
+    nrm: Vec3A,
     uv: Vec2,
     /// Mesh vertex index, or [`NO_VERTEX`].
     vert: u32,
@@ -620,8 +620,10 @@ pub struct Renderer {
     textures: Vec<Option<Arc<Texture>>>,
     mirrored: Vec<bool>,
     lights: Vec<WorldLight>,
+    /// The camera's eye point (world space), for the view vector.
+    eye: Vec3A,
     /// Sum of the lights' ambient colours.
-    ambient_light: Vec3,
+    ambient_light: Vec3A,
     /// Per material and light (`material * lights + light`): the N·H below which the
     /// specular term is under [`SPECULAR_EPSILON`].
     specular_cutoff: Vec<f32>,
@@ -639,7 +641,7 @@ struct Deferred {
     mesh: u32,
     triangle: u32,
     /// Corner normals as drawn (per vertex, or per corner across creases).
-    normals: [Vec3; 3],
+    normals: [Vec3A; 3],
 }
 
 /// Per-vertex work of one mesh, reused between meshes and frames.
@@ -724,7 +726,8 @@ impl Renderer {
             textures: vec![None; avatar.geometries.len()],
             mirrored,
             lights: Vec::new(),
-            ambient_light: Vec3::ZERO,
+            eye: Vec3A::ZERO,
+            ambient_light: Vec3A::ZERO,
             specular_cutoff: Vec::new(),
             buffers: Buffers::default(),
             scratch: VertexScratch::default(),
@@ -740,6 +743,7 @@ impl Renderer {
         let aspect = self.options.width as f32 / self.options.height as f32;
         let view = camera.view_matrix();
         self.view_proj = camera.projection(aspect) * view;
+        self.eye = camera.eye.into();
         let cam_to_world = view.inverse();
         self.lights = self
             .options
@@ -751,9 +755,9 @@ impl Renderer {
                 let dir = cam_to_world.transform_vector3(l.toward_light).try_normalize().unwrap_or(Vec3::Z);
                 let c = l.colour.clamp(Vec3::ZERO, Vec3::ONE);
                 WorldLight {
-                    l: dir,
-                    diffuse: c * l.intensity.clamp(0.0, 1.0),
-                    ambient: c * l.ambient_intensity.clamp(0.0, 1.0),
+                    l: dir.into(),
+                    diffuse: (c * l.intensity.clamp(0.0, 1.0)).into(),
+                    ambient: (c * l.ambient_intensity.clamp(0.0, 1.0)).into(),
                 }
             })
             .collect();
@@ -890,7 +894,7 @@ impl Renderer {
         let corner = |t: usize, k: usize, vert: u32, uv: Vec2| {
             let c = mesh_corner(mesh, vert, uv);
             match corner_normals.get(t) {
-                Some(n) => Corner { nrm: n[k], ..c },
+                Some(n) => Corner { nrm: Vec3A::from(n[k]), ..c },
                 None => c,
             }
         };
@@ -974,11 +978,17 @@ impl Renderer {
         let n = self.options.supersample as usize;
         let nn = n * n;
         let sw = self.buffers.sw;
-        let bg = self.options.background.clamp(Vec3::ZERO, Vec3::ONE);
-        let bg_px = [quantise(bg.x), quantise(bg.y), quantise(bg.z)];
+        let bg = Vec3A::from(self.options.background.clamp(Vec3::ZERO, Vec3::ONE));
+        let bg_px = quantise(bg);
         let width = self.options.width as usize;
         let half = n as f32 * 0.5;
         let mut ids = [EMPTY; MAX_PIXEL_SAMPLES];
+        // Sample centres inside a pixel, row-major (computed once: an integer division per
+        // sample of every silhouette pixel was measurable).
+        let mut centres = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
+        for (j, c) in centres.iter_mut().enumerate().take(nn) {
+            *c = ((j % n) as f32 + 0.5, (j / n) as f32 + 0.5);
+        }
         for (py, row) in img.chunks_exact_mut(width * 3).enumerate() {
             // Pixels this row's samples may cover; the rest is background.
             let (mut lo, mut hi) = (width, 0usize);
@@ -1014,24 +1024,30 @@ impl Renderer {
                     }
                     self.shade_id(first, (px * n) as f32 + half, (py * n) as f32 + half)
                 } else {
-                    self.resolve_mixed(&ids[..nn], n, (px * n) as f32, (py * n) as f32, bg)
+                    self.resolve_mixed(&ids[..nn], &centres, (px * n) as f32, (py * n) as f32, bg)
                 };
-                out[0] = quantise(colour.x);
-                out[1] = quantise(colour.y);
-                out[2] = quantise(colour.z);
+                out.copy_from_slice(&quantise(colour));
             }
         }
     }
 
-    /// The colour of a pixel whose samples (`ids`, row-major, `n` per row; the pixel's corner
-    /// at sample position `x0`, `y0`) hold more than one triangle or the background.
-    fn resolve_mixed(&self, ids: &[u32], n: usize, x0: f32, y0: f32, bg: Vec3) -> Vec3 {
+    /// The colour of a pixel whose samples (`ids`, row-major, centred at `centres` from the
+    /// pixel's corner at sample position `x0`, `y0`) hold more than one triangle or the
+    /// background.
+    fn resolve_mixed(
+        &self,
+        ids: &[u32],
+        centres: &[(f32, f32); MAX_PIXEL_SAMPLES],
+        x0: f32,
+        y0: f32,
+        bg: Vec3A,
+    ) -> Vec3A {
         // Distinct ids with their sample counts and sample-centre sums.
         let mut id = [EMPTY; MAX_PIXEL_SAMPLES];
         let mut count = [0u32; MAX_PIXEL_SAMPLES];
         let mut sum = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
         let mut k = 0;
-        for (j, &s) in ids.iter().enumerate().take(MAX_PIXEL_SAMPLES) {
+        for (&s, &(cx, cy)) in ids.iter().zip(centres) {
             let slot = match id[..k].iter().position(|&t| t == s) {
                 Some(slot) => slot,
                 None => {
@@ -1041,8 +1057,8 @@ impl Renderer {
                 }
             };
             count[slot] += 1;
-            sum[slot].0 += (j % n) as f32 + 0.5;
-            sum[slot].1 += (j / n) as f32 + 0.5;
+            sum[slot].0 += cx;
+            sum[slot].1 += cy;
         }
         // Largest first, so a surface is shaded with the triangle covering most of it.
         let mut order = [0usize; MAX_PIXEL_SAMPLES];
@@ -1054,7 +1070,7 @@ impl Renderer {
         let mut leader = [usize::MAX; MAX_PIXEL_SAMPLES];
         let mut total = [0u32; MAX_PIXEL_SAMPLES];
         let mut centre = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
-        let mut acc = Vec3::ZERO;
+        let mut acc = Vec3A::ZERO;
         for (rank, &a) in order[..k].iter().enumerate() {
             if id[a] == EMPTY {
                 acc += bg * count[a] as f32;
@@ -1083,16 +1099,16 @@ impl Renderer {
         acc / ids.len().max(1) as f32
     }
 
-    fn shade_id(&self, id: u32, x: f32, y: f32) -> Vec3 {
+    fn shade_id(&self, id: u32, x: f32, y: f32) -> Vec3A {
         match self.buffers.tris.get(id as usize) {
             Some(t) => self.shade(t, x, y),
-            None => self.options.background,
+            None => self.options.background.into(),
         }
     }
 
     /// VRML97 lighting at sample-space point (x, y) of a triangle (perspective-correct
     /// attributes; the point may lie a little outside the triangle, see [`Self::resolve`]).
-    fn shade(&self, t: &RasterTri, x: f32, y: f32) -> Vec3 {
+    fn shade(&self, t: &RasterTri, x: f32, y: f32) -> Vec3A {
         let (dx, dy) = (x - t.x0, y - t.y0);
         let l1 = t.l1[0] * dx + t.l1[1] * dy;
         let l2 = t.l2[0] * dx + t.l2[1] * dy;
@@ -1106,14 +1122,14 @@ impl Renderer {
         };
         let [c0, c1, c2] = &t.corners;
         let p = c0.pos * b[0] + c1.pos * b[1] + c2.pos * b[2];
-        let mut nrm = normalize_or(c0.nrm * b[0] + c1.nrm * b[1] + c2.nrm * b[2], Vec3::Z);
-        let v = normalize_or(self.camera.eye - p, Vec3::Z);
+        let mut nrm = normalize_or(c0.nrm * b[0] + c1.nrm * b[1] + c2.nrm * b[2], Vec3A::Z);
+        let v = normalize_or(self.eye - p, Vec3A::Z);
         if t.meta.two_sided && nrm.dot(v) < 0.0 {
             nrm = -nrm;
         }
-        let Some(m) = self.materials.get(t.meta.geometry as usize) else { return Vec3::ZERO };
+        let Some(m) = self.materials.get(t.meta.geometry as usize) else { return Vec3A::ZERO };
         let diffuse = match self.textures.get(t.meta.geometry as usize) {
-            Some(Some(tex)) => tex.sample(c0.uv * b[0] + c1.uv * b[1] + c2.uv * b[2]),
+            Some(Some(tex)) => tex.sample(c0.uv * b[0] + c1.uv * b[1] + c2.uv * b[2]).into(),
             _ => m.diffuse,
         };
         let mut c = m.emissive + self.ambient_light * diffuse * m.ambient;
@@ -1141,8 +1157,8 @@ impl Renderer {
 fn mesh_corner(mesh: &crate::face::PosedMesh, vert: u32, uv: Vec2) -> Corner {
     let i = vert as usize;
     Corner {
-        pos: mesh.positions.get(i).copied().unwrap_or(Vec3::ZERO),
-        nrm: mesh.normals.get(i).copied().filter(|n| n.is_finite()).unwrap_or(Vec3::Z),
+        pos: mesh.positions.get(i).copied().unwrap_or(Vec3::ZERO).into(),
+        nrm: mesh.normals.get(i).copied().filter(|n| n.is_finite()).unwrap_or(Vec3::Z).into(),
         uv,
         vert,
     }
@@ -1150,7 +1166,7 @@ fn mesh_corner(mesh: &crate::face::PosedMesh, vert: u32, uv: Vec2) -> Corner {
 
 /// `v / |v|`, or `fallback` for a zero or non-finite vector.
 #[inline]
-fn normalize_or(v: Vec3, fallback: Vec3) -> Vec3 {
+fn normalize_or(v: Vec3A, fallback: Vec3A) -> Vec3A {
     let l2 = v.dot(v);
     if l2 > 0.0 && l2.is_finite() {
         v * (1.0 / l2.sqrt())
@@ -1161,8 +1177,10 @@ fn normalize_or(v: Vec3, fallback: Vec3) -> Vec3 {
 
 /// 0..1 to 0..255, rounded.
 #[inline]
-fn quantise(v: f32) -> u8 {
-    (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+fn quantise(v: Vec3A) -> [u8; 3] {
+    // Lane-wise max/min: a NaN channel becomes 0, as `f32::clamp` then `as u8` would give.
+    let q = v.clamp(Vec3A::ZERO, Vec3A::ONE) * 255.0 + 0.5;
+    [q.x as u8, q.y as u8, q.z as u8]
 }
 
 /// Project the three corners of a clipped piece (None when one is not in front of the eye).
