@@ -339,7 +339,12 @@ pub fn glb_bytes(
         if let Some(uvs) = &uw.uvs {
             set(&mut attributes, "TEXCOORD_0", json!(bin.vec2s(uvs)));
         }
-        let idx_acc = bin.indices(&uw.indices);
+        // Positions are written in world space under identity nodes, so glTF reads every
+        // triangle as counter-clockwise; a mirroring instance transform (negative
+        // determinant) turned the world-space winding around, which is undone here.
+        let indices =
+            if avatar.instance_is_mirrored(pm.instance) { reversed_winding(&uw.indices) } else { uw.indices.clone() };
+        let idx_acc = bin.indices(&indices);
         let material = match material_of_geometry.get(&pm.geometry) {
             Some(&i) => i,
             None => {
@@ -463,6 +468,11 @@ pub fn write_glb(
     let bytes = glb_bytes(avatar, neutral, frames, images, opts)?;
     crate::io::write_atomic(path, &bytes)?;
     Ok(())
+}
+
+/// Triangle list indices with every triangle's winding reversed (corners 1 and 2 swapped).
+fn reversed_winding(indices: &[u32]) -> Vec<u32> {
+    indices.chunks_exact(3).flat_map(|t| if let [a, b, c] = t { [*a, *c, *b] } else { [0; 3] }).collect()
 }
 
 fn finite(v: Vec3) -> Vec3 {

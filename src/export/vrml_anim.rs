@@ -131,7 +131,13 @@ pub fn animation_scene(
         let coord = Node::new("Coordinate")
             .def(coord_name.clone())
             .with("point", FieldValue::MFVec3f(pm.positions.iter().map(|&p| arr(p)).collect()));
-        let mut ifs = Node::new("IndexedFaceSet")
+        let mut ifs = Node::new("IndexedFaceSet");
+        if avatar.instance_is_mirrored(pm.instance) {
+            // Baked in world space, where a mirroring instance transform made the
+            // geometry's counter-clockwise triangles clockwise.
+            ifs.set("ccw", FieldValue::SFBool(false));
+        }
+        let mut ifs = ifs
             .with("solid", FieldValue::SFBool(geo.solid))
             .with("creaseAngle", FieldValue::SFFloat(geo.crease_angle))
             .with("coord", FieldValue::SFNode(Some(coord.into_ref())))

@@ -237,6 +237,14 @@ impl Avatar {
         m
     }
 
+    /// Whether mesh instance `instance` sits under a mirroring transform at rest (negative
+    /// determinant of its world matrix). Its triangles, counter-clockwise in the geometry,
+    /// are then clockwise in world space, so whoever writes world-space meshes (glTF, OBJ,
+    /// the baked VRML animation) turns them back.
+    pub fn instance_is_mirrored(&self, instance: usize) -> bool {
+        self.instances.get(instance).is_some_and(|i| self.world_matrix(i.parent).determinant() < 0.0)
+    }
+
     /// Feature points as the fixed array FAPU measurement takes.
     pub fn feature_point_array(&self) -> [Option<[f32; 3]>; NUM_FEATURE_POINTS] {
         let mut out = [None; NUM_FEATURE_POINTS];

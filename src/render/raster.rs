@@ -716,7 +716,7 @@ impl Renderer {
                 crease: crease_table(g),
             })
             .collect();
-        let mirrored = avatar.instances.iter().map(|i| avatar.world_matrix(i.parent).determinant() < 0.0).collect();
+        let mirrored = (0..avatar.instances.len()).map(|i| avatar.instance_is_mirrored(i)).collect();
         let mut r = Renderer {
             options,
             camera,
