@@ -81,32 +81,31 @@ pub fn run(args: &DeformArgs) -> Result<(), Box<dyn std::error::Error>> {
         let mut state = FapState::from(&frame);
         engine.complete(&mut state);
         let pose = engine.update(&state);
-        let names: Vec<String> = pose
+        // The engine poses instances of this avatar, so every geometry index is in range; a
+        // missing one is reported rather than indexed.
+        let named: Vec<(&crate::face::Geometry, String)> = pose
             .meshes
             .iter()
             .map(|m| {
-                let g = &avatar.geometries[m.geometry];
+                let g = avatar
+                    .geometries
+                    .get(m.geometry)
+                    .ok_or_else(|| format!("posed mesh {} has no geometry {}", m.instance, m.geometry))?;
                 let shared = avatar.instances.iter().filter(|i| i.geometry == m.geometry).count() > 1;
-                if shared {
-                    format!("{}_{}", g.name, m.instance)
-                } else {
-                    g.name.clone()
-                }
+                let name = if shared { format!("{}_{}", g.name, m.instance) } else { g.name.clone() };
+                Ok((g, name))
             })
-            .collect();
+            .collect::<Result<_, String>>()?;
         let meshes: Vec<ObjMesh<'_>> = pose
             .meshes
             .iter()
-            .zip(names.iter())
-            .map(|(m, name)| {
-                let g = &avatar.geometries[m.geometry];
-                ObjMesh {
-                    name,
-                    positions: &m.positions,
-                    triangles: &g.triangles,
-                    corner_uvs: g.corner_uvs.as_deref(),
-                    normals: Some(&m.normals),
-                }
+            .zip(named.iter())
+            .map(|(m, (g, name))| ObjMesh {
+                name,
+                positions: &m.positions,
+                triangles: &g.triangles,
+                corner_uvs: g.corner_uvs.as_deref(),
+                normals: Some(&m.normals),
             })
             .collect();
         write_obj(&args.output, &meshes)?;

@@ -76,8 +76,10 @@ pub fn report(avatar: &Avatar, load: &LoadReport) -> InspectReport {
     let meshes = avatar
         .instances
         .iter()
-        .map(|inst| {
-            let g = &avatar.geometries[inst.geometry];
+        // A loaded avatar's instances all name one of its geometries; an instance that does
+        // not is left out of the report rather than indexed.
+        .filter_map(|inst| {
+            let g = avatar.geometries.get(inst.geometry)?;
             let m = avatar.world_matrix(inst.parent);
             let mut lo = Vec3::splat(f32::INFINITY);
             let mut hi = Vec3::splat(f32::NEG_INFINITY);
@@ -86,12 +88,12 @@ pub fn report(avatar: &Avatar, load: &LoadReport) -> InspectReport {
                 lo = lo.min(w);
                 hi = hi.max(w);
             }
-            MeshInfo {
+            Some(MeshInfo {
                 name: g.name.clone(),
                 vertices: g.positions.len(),
                 triangles: g.triangles.len(),
                 bounds: (!g.positions.is_empty()).then(|| Bounds { min: lo.to_array(), max: hi.to_array() }),
-            }
+            })
         })
         .collect();
     let feature_points = avatar
@@ -118,7 +120,8 @@ pub fn report(avatar: &Avatar, load: &LoadReport) -> InspectReport {
                 faps.len() - 1
             }
         };
-        let entry = &mut faps[idx];
+        // `idx` was just found in or pushed to `faps`.
+        let Some(entry) = faps.get_mut(idx) else { continue };
         for m in &t.meshes {
             let name = avatar.geometries.get(m.geometry).map(|g| g.name.clone()).unwrap_or_default();
             if !entry.meshes.contains(&name) {

@@ -180,10 +180,10 @@ pub fn run(args: &PlayArgs) -> Result<(), Box<dyn std::error::Error>> {
         ..PlayOptions::default()
     };
     let mut bar = Bar::new("rendering", args.quiet);
-    let summary = match (&args.compare, &args.input) {
-        (Some(pair), _) if pair.len() == 2 => {
-            let a = load_sequence(&pair[0])?;
-            let b = load_sequence(&pair[1])?;
+    let summary = match (args.compare.as_deref(), &args.input) {
+        (Some([a, b]), _) => {
+            let a = load_sequence(a)?;
+            let b = load_sequence(b)?;
             play::play_compare(&avatar, &a, &b, &output, &opts, &mut |d, t| bar.update(d, t))?
         }
         (_, Some(input)) => {

@@ -1,6 +1,8 @@
 //! The frame loop: FAP sequence -> animation engine -> renderer -> frame sink, with progress
 //! reported through a callback (the command line draws the bar; the library stays UI-free).
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use std::sync::Arc;
 
 use image::{Rgb, RgbImage};
@@ -200,10 +202,13 @@ pub fn timed_poses(
         progress(i + 1, total);
     }
     // f32 times can collide for very long streams at high rates: keep them increasing.
-    for i in 1..out.len() {
-        if out[i].time <= out[i - 1].time {
-            out[i].time = f32::from_bits(out[i - 1].time.to_bits() + 1);
+    let mut previous: Option<f32> = None;
+    for timed in &mut out {
+        if let Some(p) = previous.filter(|p| timed.time <= *p) {
+            // `p` is not NaN (the comparison held), so its bits are below u32::MAX.
+            timed.time = f32::from_bits(p.to_bits() + 1);
         }
+        previous = Some(timed.time);
     }
     Ok(out)
 }

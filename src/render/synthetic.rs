@@ -2,6 +2,8 @@
 //! sphere eyes and a box mouth, each a Shape under its own Transform, with FDP feature
 //! points on them so camera framing and FAPU measurement work. No file needed.
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use glam::{Vec2, Vec3};
 
 use crate::face::{Avatar, Geometry, Material, MeshInstance, TransformNode};
@@ -145,8 +147,8 @@ pub fn avatar(opts: &Options) -> Avatar {
 
     let mut feature_points = vec![None; NUM_FEATURE_POINTS];
     let mut put = |text: &str, p: Vec3| {
-        if let Some(slot) = FeaturePointId::parse(text).and_then(|id| id.slot()) {
-            feature_points[slot] = Some(p);
+        if let Some(fp) = FeaturePointId::parse(text).and_then(|id| id.slot()).and_then(|s| feature_points.get_mut(s)) {
+            *fp = Some(p);
         }
     };
     put("3.5", left_eye_c + Vec3::Z * eye_r); // left pupil
