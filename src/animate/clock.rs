@@ -15,6 +15,8 @@
 //! * [`FapState::blend`] is the weight-blend of two states (the seed's intermediate
 //!   expressions between two key expressions).
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use crate::fap::{FapSequence, NUM_FAPS};
 
 use super::state::{FapState, Origin, StreamMemory};
@@ -148,34 +150,43 @@ impl Timeline {
         self.times.last().copied().unwrap_or(0.0)
     }
 
+    /// Key `i`: its time and state (`times` and `keys` are parallel).
+    fn key(&self, i: usize) -> Option<(f64, &FapState)> {
+        self.times.get(i).copied().zip(self.keys.get(i))
+    }
+
     /// The state at time `t` (seconds); before the first / after the last frame, that frame.
     pub fn sample(&self, t: f64, interpolation: Interpolation) -> FapState {
-        let n = self.keys.len();
-        if n == 0 {
+        let Some((t_first, first)) = self.key(0) else {
             return FapState::default();
+        };
+        if t <= t_first {
+            return first.clone();
         }
-        // Index of the last key at or before t.
+        // Index of the last key at or before t: below `times.len()`, so `key(i)` exists.
         let i = self.times.partition_point(|&k| k <= t).saturating_sub(1);
-        if t <= self.times[0] || i + 1 >= n || interpolation == Interpolation::Step {
-            return self.keys[if t <= self.times[0] { 0 } else { i }].clone();
-        }
-        let (t1, t2) = (self.times[i], self.times[i + 1]);
+        let Some((t1, k1)) = self.key(i) else {
+            return first.clone();
+        };
+        // After the last key, or no interpolation: key i itself.
+        let Some((t2, k2)) = self.key(i + 1).filter(|_| interpolation != Interpolation::Step) else {
+            return k1.clone();
+        };
         let w = (t - t1) / (t2 - t1);
         match interpolation {
-            Interpolation::Step | Interpolation::Linear => FapState::blend(&self.keys[i], &self.keys[i + 1], w),
+            Interpolation::Step | Interpolation::Linear => FapState::blend(k1, k2, w),
             Interpolation::Cubic => {
-                let i0 = i.saturating_sub(1);
-                let i3 = (i + 2).min(n - 1);
-                self.cubic([i0, i, i + 1, i3], w)
+                // One-sided at the ends: the outer neighbours fall back to keys i / i + 1.
+                let before = self.key(i.saturating_sub(1)).unwrap_or((t1, k1));
+                let after = self.key(i + 2).unwrap_or((t2, k2));
+                Timeline::cubic([before, (t1, k1), (t2, k2), after], w)
             }
         }
     }
 
-    fn cubic(&self, idx: [usize; 4], w: f64) -> FapState {
-        let [i0, i1, i2, i3] = idx;
-        let t = |i: usize| self.times[i];
-        let (k1, k2) = (&self.keys[i1], &self.keys[i2]);
-        let h = t(i2) - t(i1);
+    fn cubic(keys: [(f64, &FapState); 4], w: f64) -> FapState {
+        let [(t0, k0), (t1, k1), (t2, k2), (t3, k3)] = keys;
+        let h = t2 - t1;
         // Hermite basis.
         let (w2, w3) = (w * w, w * w * w);
         let h00 = 2.0 * w3 - 3.0 * w2 + 1.0;
@@ -183,23 +194,30 @@ impl Timeline {
         let h01 = -2.0 * w3 + 3.0 * w2;
         let h11 = w3 - w2;
         let tangent = |a: f64, b: f64, ta: f64, tb: f64| if tb > ta { (b - a) / (tb - ta) * h } else { 0.0 };
-        let curve = |p0: f64, p1: f64, p2: f64, p3: f64| {
-            let m1 = tangent(p0, p2, t(i0), t(i2));
-            let m2 = tangent(p1, p3, t(i1), t(i3));
+        let curve = |[p0, p1, p2, p3]: [f64; 4]| {
+            let m1 = tangent(p0, p2, t0, t2);
+            let m2 = tangent(p1, p3, t1, t3);
             h00 * p1 + h10 * m1 + h01 * p2 + h11 * m2
         };
+        // The four keys' entries side by side (as far as all four have them).
+        fn rows<'a>(k: [&'a [f64]; 4]) -> impl Iterator<Item = [f64; 4]> + 'a {
+            let [a, b, c, d] = k;
+            a.iter().zip(b).zip(c.iter().zip(d)).map(|((&a, &b), (&c, &d))| [a, b, c, d])
+        }
         let mut out = FapState::blend(k1, k2, w);
-        let (k0, k3) = (&self.keys[i0], &self.keys[i3]);
-        for j in 2..NUM_FAPS {
-            if out.origin[j].is_set() {
-                out.values[j] = curve(k0.values[j], k1.values[j], k2.values[j], k3.values[j]);
+        // FAPs 3..=68 (indices 2..NUM_FAPS; `out` has NUM_FAPS entries).
+        let values = rows([&k0.values, &k1.values, &k2.values, &k3.values]);
+        for ((v, o), p) in out.values.iter_mut().zip(&out.origin).zip(values).skip(2) {
+            if o.is_set() {
+                *v = curve(p);
             }
         }
-        for j in 0..out.visemes.len() {
-            out.visemes[j] = curve(k0.visemes[j], k1.visemes[j], k2.visemes[j], k3.visemes[j]);
+        for (v, p) in out.visemes.iter_mut().zip(rows([&k0.visemes, &k1.visemes, &k2.visemes, &k3.visemes])) {
+            *v = curve(p);
         }
-        for j in 0..out.expressions.len() {
-            out.expressions[j] = curve(k0.expressions[j], k1.expressions[j], k2.expressions[j], k3.expressions[j]);
+        let expressions = rows([&k0.expressions, &k1.expressions, &k2.expressions, &k3.expressions]);
+        for (v, p) in out.expressions.iter_mut().zip(expressions) {
+            *v = curve(p);
         }
         out
     }

@@ -23,6 +23,8 @@
 //! u), so a frame costs one interval search per table and one multiply-add per vertex:
 //! `disp = C_j + (F - I_j) u D_j`.
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use glam::{Vec3, Vec3A};
 
 use crate::face::FaceDefMesh;
@@ -54,13 +56,12 @@ pub enum OutOfRange {
 /// Check a FaceDefMesh against its geometry's vertex count; the message names the rule.
 pub fn validate(mesh: &FaceDefMesh, vertex_count: usize) -> Result<(), String> {
     let b = &mesh.interval_borders;
-    if b.len() < 2 {
+    let &[first, .., last] = b.as_slice() else {
         return Err(format!("intervalBorders needs at least 2 values, has {}", b.len()));
+    };
+    if let Some((x, y)) = b.iter().zip(b.iter().skip(1)).find(|(x, y)| x >= y) {
+        return Err(format!("intervalBorders must be strictly increasing ({x} then {y})"));
     }
-    if let Some(w) = b.windows(2).find(|w| w[0] >= w[1]) {
-        return Err(format!("intervalBorders must be strictly increasing ({} then {})", w[0], w[1]));
-    }
-    let (first, last) = (b[0], b[b.len() - 1]);
     if first > 0 || last < 0 {
         return Err(format!("intervalBorders [{first} .. {last}] do not contain 0"));
     }
@@ -94,11 +95,11 @@ pub fn reference_displacement(
     range: OutOfRange,
 ) -> Option<Vec3> {
     let n = borders.len();
-    if n < 2 || d.len() != n - 1 || borders.windows(2).any(|w| w[0] >= w[1]) {
+    if n < 2 || d.len() != n - 1 || borders.iter().zip(borders.iter().skip(1)).any(|(a, b)| a >= b) {
         return None;
     }
     let ib: Vec<f64> = borders.iter().map(|&x| f64::from(x)).collect();
-    let (lo, hi) = (ib[0], ib[n - 1]);
+    let (&lo, &hi) = (ib.first()?, ib.last()?);
     if lo > 0.0 || hi < 0.0 {
         return None;
     }
@@ -106,28 +107,32 @@ pub fn reference_displacement(
         OutOfRange::Extend => f,
         OutOfRange::Clamp => f.clamp(lo, hi),
     };
-    let dv = |j: usize| d[j].as_dvec3();
+    // Indices below are intervals 0..n-1 and borders 0..n, all in range after the checks
+    // above; a lookup that failed would give `None`.
+    let dv = |j: usize| d.get(j).map(|v| v.as_dvec3());
+    let at = |i: usize| ib.get(i).copied();
     // Interval of a value: the last j with I_j <= x (capped to k-1), the first for x < I_1.
-    let segment = |x: f64| (0..n - 1).rev().find(|&j| ib[j] <= x).unwrap_or(0);
+    let lower = ib.get(..n - 1)?;
+    let segment = |x: f64| lower.iter().rposition(|&b| b <= x).unwrap_or(0);
     let k = segment(0.0);
     let j = segment(f);
     let integral = if j > k {
         // eq. 8: from 0 up to I_{k+1}, whole intervals k+1..j-1, then F - I_j on j.
-        let mut s = (ib[k + 1] - 0.0) * dv(k);
+        let mut s = (at(k + 1)? - 0.0) * dv(k)?;
         for i in k + 1..j {
-            s += (ib[i + 1] - ib[i]) * dv(i);
+            s += (at(i + 1)? - at(i)?) * dv(i)?;
         }
-        s + (f - ib[j]) * dv(j)
+        s + (f - at(j)?) * dv(j)?
     } else if j < k {
         // eq. 9: F - I_{j+1} on j, whole intervals j+1..k-1 downwards, then I_k - 0 on k.
-        let mut s = (f - ib[j + 1]) * dv(j);
+        let mut s = (f - at(j + 1)?) * dv(j)?;
         for i in j + 1..k {
-            s += (ib[i] - ib[i + 1]) * dv(i);
+            s += (at(i)? - at(i + 1)?) * dv(i)?;
         }
-        s + (ib[k] - 0.0) * dv(k)
+        s + (at(k)? - 0.0) * dv(k)?
     } else {
         // eq. 10.
-        f * dv(j)
+        f * dv(j)?
     };
     let signed = match sign {
         SignConvention::Magnitude if f < 0.0 => -integral,
@@ -169,10 +174,11 @@ impl CompiledMesh {
         // Split an interval that holds 0 strictly inside, so every interval lies on one side.
         let mut borders = Vec::with_capacity(k0 + 2);
         let mut src = Vec::with_capacity(k0 + 1); // source interval of each new interval
-        for (j, w) in mesh.interval_borders.windows(2).enumerate() {
-            borders.push(f64::from(w[0]));
+        let ib = &mesh.interval_borders;
+        for (j, (&lo, &hi)) in ib.iter().zip(ib.iter().skip(1)).enumerate() {
+            borders.push(f64::from(lo));
             src.push(j);
-            if w[0] < 0 && w[1] > 0 {
+            if lo < 0 && hi > 0 {
                 borders.push(0.0);
                 src.push(j);
             }
@@ -182,27 +188,44 @@ impl CompiledMesh {
         }
         let k = src.len();
         let zero = borders.iter().position(|&b| b == 0.0).unwrap_or(0);
+        // Rows of `v` values per interval (slope) and per border (cum64). `max(1)`: with no
+        // vertex both are empty and the chunk size only has to be non-zero.
+        let row = v.max(1);
         let mut slope = vec![Vec3::ZERO; k * v];
-        for (j, &s) in src.iter().enumerate() {
-            let negative = borders[j + 1] <= 0.0;
+        for ((&s, &upper), out) in src.iter().zip(borders.iter().skip(1)).zip(slope.chunks_exact_mut(row)) {
+            let negative = upper <= 0.0;
             let factor = if negative && sign == SignConvention::Magnitude { -u } else { u };
-            for m in 0..v {
+            for (m, o) in out.iter_mut().enumerate() {
                 let d = mesh.displacements.get(m * k0 + s).copied().unwrap_or(Vec3::ZERO);
-                slope[j * v + m] = (d.as_dvec3() * factor).as_vec3();
+                *o = (d.as_dvec3() * factor).as_vec3();
             }
         }
-        // Integral at each border, outward from the zero border, in f64.
+        // Integral at each border, outward from the zero border, in f64: border b's row from
+        // its inner neighbour's row, the slope of the interval between them and its width.
         let mut cum64 = vec![glam::DVec3::ZERO; (k + 1) * v];
-        for b in zero + 1..=k {
-            for m in 0..v {
-                let w = borders[b] - borders[b - 1];
-                cum64[b * v + m] = cum64[(b - 1) * v + m] + slope[(b - 1) * v + m].as_dvec3() * w;
+        let step = |inner: &[glam::DVec3], out: &mut [glam::DVec3], slope: &[Vec3], w: f64| {
+            for ((o, &c), s) in out.iter_mut().zip(inner).zip(slope) {
+                *o = c + s.as_dvec3() * w;
+            }
+        };
+        // Upwards: border b = zero+1..=k from b-1 over interval b-1.
+        let mut rows = cum64.chunks_exact_mut(row).skip(zero);
+        if let Some(mut inner) = rows.next() {
+            let intervals = slope.chunks_exact(row).skip(zero);
+            let widths = borders.iter().skip(zero).zip(borders.iter().skip(zero + 1)).map(|(lo, hi)| hi - lo);
+            for ((out, s), w) in rows.zip(intervals).zip(widths) {
+                step(inner, out, s, w);
+                inner = out;
             }
         }
-        for b in (0..zero).rev() {
-            for m in 0..v {
-                let w = borders[b] - borders[b + 1];
-                cum64[b * v + m] = cum64[(b + 1) * v + m] + slope[b * v + m].as_dvec3() * w;
+        // Downwards: border b = zero-1..=0 from b+1 over interval b.
+        let mut rows = cum64.chunks_exact_mut(row).take(zero + 1).rev();
+        if let Some(mut inner) = rows.next() {
+            let intervals = slope.chunks_exact(row).take(zero).rev();
+            let widths = borders.iter().take(zero).zip(borders.iter().skip(1)).map(|(lo, hi)| lo - hi).rev();
+            for ((out, s), w) in rows.zip(intervals).zip(widths) {
+                step(inner, out, s, w);
+                inner = out;
             }
         }
         let cum = cum64.into_iter().map(|c| Vec3A::from(c.as_vec3())).collect();
@@ -212,14 +235,19 @@ impl CompiledMesh {
 
     /// Interval and offset of FAP value `f`.
     pub fn segment(&self, f: f64) -> Segment {
-        let n = self.borders.len();
-        let (lo, hi) = (self.borders[0], self.borders[n - 1]);
+        // A compiled validated mesh has at least 2 borders; without any there is no interval
+        // and interval 0 holds no rows ([`CompiledMesh::interval`], [`CompiledMesh::rows`]).
+        let (Some(&lo), Some((&hi, lower))) = (self.borders.first(), self.borders.split_last()) else {
+            return Segment { interval: 0, offset: 0.0 };
+        };
         let f = match self.range {
             OutOfRange::Extend => f,
             OutOfRange::Clamp => f.clamp(lo, hi),
         };
-        let interval = self.borders[..n - 1].iter().rposition(|&b| b <= f).unwrap_or(0);
-        Segment { interval, offset: (f - self.borders[interval]) as f32 }
+        let interval = lower.iter().rposition(|&b| b <= f).unwrap_or(0);
+        // `interval` is a position in `lower`, or 0 with `lower` empty (one border: `lo`).
+        let base = lower.get(interval).copied().unwrap_or(lo);
+        Segment { interval, offset: (f - base) as f32 }
     }
 
     /// Number of vertices the table moves.

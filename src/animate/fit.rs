@@ -24,6 +24,8 @@
 //!   viseme / expression a (0..=63, see [`super::highlevel`]); without one, the sum of all
 //!   amplitudes.
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use crate::fap::tables::{group_of, LEFT_RIGHT_PAIRS, NUM_FAPS};
 
 use super::state::{FapState, Origin};
@@ -141,20 +143,19 @@ impl Fit {
         let mut num_coefs = Cursor::new("numeratorCoefs", &t.numerator_coefs);
         let mut den_coefs = Cursor::new("denominatorCoefs", &t.denominator_coefs);
         let mut links = Vec::with_capacity(t.graph.len() / 2);
+        // The length is even (checked above), so the pairs cover the whole graph.
         for (li, pair) in t.graph.chunks_exact(2).enumerate() {
-            let index = |v: i32| usize::try_from(v).ok().filter(|&v| v < sets.len());
-            let (Some(parent), Some(child)) = (index(pair[0]), index(pair[1])) else {
-                return Err(err(
-                    "Graph",
-                    format!("link {li} ({} -> {}) names a set outside 0..{}", pair[0], pair[1], sets.len()),
-                ));
+            let &[from, to] = pair else { continue };
+            let set = |v: i32| usize::try_from(v).ok().and_then(|v| Some((v, sets.get(v)?)));
+            let (Some((parent, parent_set)), Some((child, child_set))) = (set(from), set(to)) else {
+                return Err(err("Graph", format!("link {li} ({from} -> {to}) names a set outside 0..{}", sets.len())));
             };
             if parent == child {
                 return Err(err("Graph", format!("link {li} joins set {parent} to itself")));
             }
-            let n = sets[parent].len();
-            let mut funcs = Vec::with_capacity(sets[child].len());
-            for &fap in &sets[child] {
+            let n = parent_set.len();
+            let mut funcs = Vec::with_capacity(child_set.len());
+            for &fap in child_set {
                 let k = num_terms.next()?;
                 let p = den_terms.next()?;
                 for (field, c) in [("numeratorTerms", k), ("denominatorTerms", p)] {

@@ -6,6 +6,8 @@
 //! The rig is mirror-symmetric about x = 0 (left/right FAP twins get mirrored anchors,
 //! directions and weights) so symmetry tests can use it. It is not meant to look good.
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use glam::{Quat, Vec2, Vec3};
 
 use crate::face::{
@@ -134,11 +136,11 @@ pub fn anchor(fap: u8) -> Vec3 {
         10 => 0.2,
         _ => 0.0,
     };
-    let pair = LEFT_RIGHT_PAIRS.iter().position(|&(l, r)| l == fap || r == fap);
+    let pair = LEFT_RIGHT_PAIRS.iter().enumerate().find(|(_, &(l, r))| l == fap || r == fap);
     let x = match pair {
-        Some(k) => {
+        Some((k, &(left, _))) => {
             let x = if group == 10 { 0.9 } else { 0.12 + 0.07 * (k % 8) as f32 };
-            if LEFT_RIGHT_PAIRS[k].0 == fap {
+            if left == fap {
                 x
             } else {
                 -x
@@ -182,8 +184,8 @@ fn mesh_table(face: &Geometry, fap: u8) -> FaceDefMesh {
 fn feature_points() -> Vec<Option<Vec3>> {
     let mut p = vec![None; NUM_FEATURE_POINTS];
     let mut put = |id: FeaturePointId, v: Vec3| {
-        if let Some(s) = id.slot() {
-            p[s] = Some(v);
+        if let Some(slot) = id.slot().and_then(|s| p.get_mut(s)) {
+            *slot = Some(v);
         }
     };
     for n in 3..=NUM_FAPS as u8 {
@@ -250,7 +252,8 @@ pub fn synthetic_head(size: FixtureSize) -> Avatar {
     aa.displacements = aa
         .coord_index
         .iter()
-        .map(|&i| Vec3::new(0.0, -0.004, 0.0) * (1.0 + face.positions[i as usize].x.abs()))
+        // `mesh_table` indexes the face's own vertices; a missing one would count as x = 0.
+        .map(|&i| Vec3::new(0.0, -0.004, 0.0) * (1.0 + face.positions.get(i as usize).map_or(0.0, |p| p.x.abs())))
         .collect();
     tables_out.push(FaceDefTable { fap_id: 1, high_level_select: VISEME_AA, meshes: vec![aa], transforms: Vec::new() });
     let mut joy = mesh_table(&face, 12);
@@ -266,8 +269,8 @@ pub fn synthetic_head(size: FixtureSize) -> Avatar {
     });
     let feature_points = feature_points();
     let mut fp_arr = [None; NUM_FEATURE_POINTS];
-    for (s, p) in feature_points.iter().enumerate() {
-        fp_arr[s] = p.map(|v| v.to_array());
+    for (slot, p) in fp_arr.iter_mut().zip(&feature_points) {
+        *slot = p.map(|v| v.to_array());
     }
     let fapu = Fapu::from_feature_points(&fp_arr).ok();
     Avatar {

@@ -5,6 +5,8 @@
 //! FAPs 1 and 2 become amplitudes per viseme / per expression ([`super::highlevel`]), which
 //! interpolate and blend linearly like any other FAP.
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use crate::fap::tables::{self, NUM_EXPRESSIONS, NUM_VISEMES};
 use crate::fap::{FapFrame, NUM_FAPS};
 
@@ -121,13 +123,19 @@ impl FapState {
         self.set_with(fap, value, Origin::Sent)
     }
 
-    /// Set FAP n with a given origin (see [`FapState::set`]).
+    /// Set FAP n with a given origin (see [`FapState::set`]). Also false if `values` or
+    /// `origin` (public fields) are too short to hold FAP n.
     pub fn set_with(&mut self, fap: u8, value: f64, origin: Origin) -> bool {
         match usize::from(fap).checked_sub(1) {
             Some(i) if (2..NUM_FAPS).contains(&i) && value.is_finite() && origin.is_set() => {
-                self.values[i] = value;
-                self.origin[i] = origin;
-                true
+                match (self.values.get_mut(i), self.origin.get_mut(i)) {
+                    (Some(v), Some(o)) => {
+                        *v = value;
+                        *o = origin;
+                        true
+                    }
+                    _ => false,
+                }
             }
             _ => false,
         }
@@ -146,14 +154,18 @@ impl FapState {
     /// `(1 - w) a + w b` for every FAP, viseme and expression amplitude: the seed's
     /// intermediate expressions, and the linear interpolation of the clock. A FAP set in only
     /// one of the two blends with neutral (0); its origin is the set one's (a's first).
-    /// `w` is not clamped, so w outside 0..1 extrapolates.
+    /// `w` is not clamped, so w outside 0..1 extrapolates. Entries past the end of a
+    /// shortened `values` / `origin` (public fields) of `a` or `b` stay unset in the result.
     pub fn blend(a: &FapState, b: &FapState, w: f64) -> FapState {
         let mut out = FapState::default();
-        for i in 2..NUM_FAPS {
-            let (oa, ob) = (a.origin[i], b.origin[i]);
+        let inputs = a.values.iter().zip(&a.origin).zip(b.values.iter().zip(&b.origin));
+        // Indices 2..NUM_FAPS (FAPs 3..=68): `out` has NUM_FAPS entries.
+        for ((value, origin), ((&va, &oa), (&vb, &ob))) in
+            out.values.iter_mut().zip(out.origin.iter_mut()).zip(inputs).skip(2)
+        {
             if oa.is_set() || ob.is_set() {
-                out.values[i] = (1.0 - w) * a.values[i] + w * b.values[i];
-                out.origin[i] = if oa.is_set() { oa } else { ob };
+                *value = (1.0 - w) * va + w * vb;
+                *origin = if oa.is_set() { oa } else { ob };
             }
         }
         for (o, (x, y)) in out.visemes.iter_mut().zip(a.visemes.iter().zip(b.visemes.iter())) {
@@ -295,13 +307,16 @@ impl StreamMemory {
         expand(&self.expressions, &mut s.expressions, &mut from_expressions);
         if self.init_face == InitFace::Base && frame.mask[1] && frame.expression.init_face {
             self.base_expressions = s.expressions;
-            self.base_faps.copy_from_slice(&from_expressions);
+            // Not `copy_from_slice`: a deserialised memory may hold a `base_faps` of another
+            // length. The capacity is kept, so this does not allocate.
+            self.base_faps.clear();
+            self.base_faps.extend_from_slice(&from_expressions);
             s.expressions = [0.0; NUM_EXPRESSIONS];
             from_expressions = [0.0; NUM_FAPS];
         }
         for (i, (a, b)) in from_visemes.iter().zip(from_expressions.iter()).enumerate() {
             let add = a + b;
-            if add == 0.0 || (self.mix == HighLevelMix::LowLevelPriority && s.origin[i] == Origin::Sent) {
+            if add == 0.0 || (self.mix == HighLevelMix::LowLevelPriority && s.origin.get(i) == Some(&Origin::Sent)) {
                 continue;
             }
             s.add_high_level(i, add);
@@ -335,16 +350,19 @@ fn expand(defs: &[Option<Definition>], amplitudes: &mut [f64], out: &mut [f64; N
 
 impl FapState {
     /// Add `v` to the value at index `i` (FAP i + 1); an unset FAP becomes `v` with
-    /// [`Origin::HighLevel`].
+    /// [`Origin::HighLevel`]. Nothing for an index that `values` / `origin` do not hold.
     fn add_high_level(&mut self, i: usize, v: f64) {
         if !(2..NUM_FAPS).contains(&i) || !v.is_finite() {
             return;
         }
-        if self.origin[i].is_set() {
-            self.values[i] += v;
+        let (Some(value), Some(origin)) = (self.values.get_mut(i), self.origin.get_mut(i)) else {
+            return;
+        };
+        if origin.is_set() {
+            *value += v;
         } else {
-            self.values[i] = v;
-            self.origin[i] = Origin::HighLevel;
+            *value = v;
+            *origin = Origin::HighLevel;
         }
     }
 }

@@ -11,6 +11,8 @@
 //! T·C·R·SR·S·-SR·-C is kept (`TransformNode::local_matrix`), so a rotation turns about the
 //! authored `center` (an eyeball about its centre).
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use glam::{Mat4, Quat, Vec3};
 
 use crate::face::{TransformDef, TransformNode};
@@ -188,21 +190,25 @@ pub fn topological_order(nodes: &[TransformNode]) -> Result<Vec<usize>, (usize, 
         let mut chain = Vec::new();
         let mut cur = Some(start);
         while let Some(t) = cur {
-            match state.get(t) {
-                None => {
-                    let child = chain.last().copied().unwrap_or(start);
-                    return Err((child, format!("parent #{t} does not exist")));
-                }
-                Some(2) => break,
-                Some(1) => return Err((t, "the parent chain is a cycle".into())),
-                Some(_) => {}
+            // `state` and `nodes` have the same length.
+            let (Some(s), Some(node)) = (state.get_mut(t), nodes.get(t)) else {
+                let child = chain.last().copied().unwrap_or(start);
+                return Err((child, format!("parent #{t} does not exist")));
+            };
+            match *s {
+                2 => break,
+                1 => return Err((t, "the parent chain is a cycle".into())),
+                _ => {}
             }
-            state[t] = 1;
+            *s = 1;
             chain.push(t);
-            cur = nodes[t].parent;
+            cur = node.parent;
         }
         for &t in chain.iter().rev() {
-            state[t] = 2;
+            // Every `t` on the chain was found in `state` above.
+            if let Some(s) = state.get_mut(t) {
+                *s = 2;
+            }
             order.push(t);
         }
     }
