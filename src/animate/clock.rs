@@ -296,4 +296,20 @@ mod tests {
         let lin = tl.sample(0.041, Interpolation::Linear).value(3);
         assert!(near > lin);
     }
+
+    #[test]
+    fn completion_that_shortens_the_values_does_not_panic() {
+        let s = seq(&[(0, &[(3, 0), (10, 5)]), (1, &[(3, 100)]), (2, &[(3, 200)]), (3, &[(3, 300)])]);
+        let tl = Timeline::new(&s, |s| {
+            s.values.truncate(4);
+            s.origin.truncate(4);
+        })
+        .unwrap();
+        for interpolation in [Interpolation::Step, Interpolation::Linear, Interpolation::Cubic] {
+            let state = tl.sample(0.05, interpolation);
+            assert_eq!(state.get(10), None, "{interpolation:?}");
+            assert!(state.get(3).is_some(), "{interpolation:?}");
+        }
+        assert!((tl.sample(0.05, Interpolation::Cubic).value(3) - 125.0).abs() < 1e-9);
+    }
 }

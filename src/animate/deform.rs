@@ -389,4 +389,23 @@ mod tests {
         nan[1].y = f32::NAN;
         assert!(validate(&mesh(b, nan), 1).unwrap_err().contains("not finite"));
     }
+
+    #[test]
+    fn unvalidated_meshes_do_not_panic() {
+        // No borders: no interval, so no rows.
+        let c = CompiledMesh::new(&mesh(vec![], vec![]), 1.0, I, E);
+        assert_eq!(c.segment(5.0), Segment { interval: 0, offset: 0.0 });
+        assert_eq!(c.rows(c.segment(5.0)).count(), 0);
+        // One border: interval 0 from it, still no rows.
+        let c = CompiledMesh::new(&mesh(vec![0], vec![]), 1.0, I, C);
+        assert_eq!(c.segment(5.0), Segment { interval: 0, offset: 0.0 });
+        assert_eq!(c.rows(c.segment(5.0)).count(), 0);
+        // No vertex: valid, and nothing moves.
+        let (b, _) = spec_table();
+        let empty = FaceDefMesh { geometry: 0, interval_borders: b, coord_index: vec![], displacements: vec![] };
+        assert!(validate(&empty, 0).is_ok());
+        let c = CompiledMesh::new(&empty, 1.0, M, E);
+        assert_eq!(c.rows(c.segment(700.0)).count(), 0);
+        assert!(reference_displacement(&[0], &[], 1.0, 1.0, I, E).is_none());
+    }
 }

@@ -396,4 +396,30 @@ mod tests {
         assert_eq!(m.expressions[1], 30.0);
         assert!(!b.set(2, 1.0) && !b.set(69, 1.0) && !b.set(3, f64::NAN));
     }
+
+    #[test]
+    fn short_value_vectors_are_left_alone() {
+        // `values` and `origin` are public: a caller may shorten them.
+        let mut a = FapState::default();
+        a.values.truncate(10);
+        a.origin.truncate(10);
+        assert!(a.set(5, 100.0));
+        assert!(!a.set(20, 1.0), "FAP 20 has no entry");
+        let mut b = FapState::default();
+        b.set(5, 200.0);
+        b.set(20, 2.0);
+        let m = FapState::blend(&a, &b, 0.5);
+        assert_eq!(m.get(5), Some(150.0));
+        assert_eq!(m.get(20), None, "a has no entry for FAP 20");
+        a.add_high_level(30, 1.0);
+        assert_eq!(a.values.len(), 10);
+        // A memory whose base face has another length (as deserialised) takes a new one.
+        let mut memory = StreamMemory::default();
+        memory.base_faps.truncate(3);
+        let mut f = FapFrame::new(0);
+        f.mask[1] = true;
+        f.expression = ExpressionParams { select1: 1, intensity1: 63, init_face: true, ..Default::default() };
+        memory.state(&f);
+        assert_eq!(memory.base_faps.len(), NUM_FAPS);
+    }
 }

@@ -191,3 +191,19 @@ pub fn run(args: &InspectArgs) -> Result<(), Box<dyn std::error::Error>> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::face::MeshInstance;
+
+    #[test]
+    fn an_instance_without_geometry_is_left_out() {
+        let mut avatar = crate::render::synthetic::avatar(&crate::render::synthetic::Options::default());
+        let meshes = avatar.instances.len();
+        avatar.instances.push(MeshInstance { geometry: avatar.geometries.len(), parent: None });
+        let r = report(&avatar, &LoadReport::default());
+        assert_eq!(r.meshes.len(), meshes);
+        assert!(r.meshes.iter().all(|m| m.vertices > 0));
+    }
+}
