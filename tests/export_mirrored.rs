@@ -119,3 +119,38 @@ fn vrml_animation_of_a_mirrored_instance_loads_back_facing_outwards() {
         assert_eq!(outward(&g.positions, &g.triangles), 4, "mesh {i} of the baked animation");
     }
 }
+
+#[test]
+fn posed_obj_of_a_mirrored_instance_faces_outwards() {
+    let dir = tempfile::tempdir().unwrap();
+    avatar(dir.path());
+    let out = dir.path().join("posed.obj");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
+        .args(["deform", dir.path().join("two.wrl").to_str().unwrap(), "--fap", "3=100", "-o", out.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let text = std::fs::read_to_string(&out).unwrap();
+    // Both objects share one `v` numbering in the file; split the faces per object.
+    let mut positions = Vec::new();
+    let mut objects: Vec<Vec<[u32; 3]>> = Vec::new();
+    for line in text.lines() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("o") => objects.push(Vec::new()),
+            Some("v") => positions.push(Vec3::from_slice(&words.map(|w| w.parse().unwrap()).collect::<Vec<f32>>())),
+            Some("f") => {
+                let c: Vec<u32> = words.map(|w| w.split('/').next().unwrap().parse::<u32>().unwrap() - 1).collect();
+                objects.last_mut().unwrap().push([c[0], c[1], c[2]]);
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(objects.len(), 2);
+    for (i, tris) in objects.iter().enumerate() {
+        let lo = *tris.iter().flatten().min().unwrap();
+        let own: Vec<Vec3> = positions[lo as usize..lo as usize + 4].to_vec();
+        let local: Vec<[u32; 3]> = tris.iter().map(|t| t.map(|c| c - lo)).collect();
+        assert_eq!(outward(&own, &local), 4, "object {i} of the OBJ");
+    }
+}

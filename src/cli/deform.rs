@@ -83,7 +83,8 @@ pub fn run(args: &DeformArgs) -> Result<(), Box<dyn std::error::Error>> {
         let pose = engine.update(&state);
         // The engine poses instances of this avatar, so every geometry index is in range; a
         // missing one is reported rather than indexed.
-        let named: Vec<(&crate::face::Geometry, String)> = pose
+        // Positions are in world space, so the triangles are wound as they face there.
+        let named: Vec<(&crate::face::Geometry, String, std::borrow::Cow<'_, [[u32; 3]]>)> = pose
             .meshes
             .iter()
             .map(|m| {
@@ -93,17 +94,20 @@ pub fn run(args: &DeformArgs) -> Result<(), Box<dyn std::error::Error>> {
                     .ok_or_else(|| format!("posed mesh {} has no geometry {}", m.instance, m.geometry))?;
                 let shared = avatar.instances.iter().filter(|i| i.geometry == m.geometry).count() > 1;
                 let name = if shared { format!("{}_{}", g.name, m.instance) } else { g.name.clone() };
-                Ok((g, name))
+                let triangles = avatar
+                    .world_triangles(m.instance)
+                    .ok_or_else(|| format!("posed mesh {} has no instance in the avatar", m.instance))?;
+                Ok((g, name, triangles))
             })
             .collect::<Result<_, String>>()?;
         let meshes: Vec<ObjMesh<'_>> = pose
             .meshes
             .iter()
             .zip(named.iter())
-            .map(|(m, (g, name))| ObjMesh {
+            .map(|(m, (g, name, triangles))| ObjMesh {
                 name,
                 positions: &m.positions,
-                triangles: &g.triangles,
+                triangles,
                 corner_uvs: g.corner_uvs.as_deref(),
                 normals: Some(&m.normals),
             })

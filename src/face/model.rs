@@ -245,6 +245,18 @@ impl Avatar {
         self.instances.get(instance).is_some_and(|i| self.world_matrix(i.parent).determinant() < 0.0)
     }
 
+    /// The triangles of instance `instance`'s geometry wound counter-clockwise in world
+    /// space: as stored, or with corners 1 and 2 swapped under a mirroring transform
+    /// ([`Avatar::instance_is_mirrored`]). None when the instance or its geometry is missing.
+    pub fn world_triangles(&self, instance: usize) -> Option<std::borrow::Cow<'_, [[u32; 3]]>> {
+        let g = self.geometries.get(self.instances.get(instance)?.geometry)?;
+        Some(if self.instance_is_mirrored(instance) {
+            std::borrow::Cow::Owned(g.triangles.iter().map(|&[a, b, c]| [a, c, b]).collect())
+        } else {
+            std::borrow::Cow::Borrowed(&g.triangles)
+        })
+    }
+
     /// Feature points as the fixed array FAPU measurement takes.
     pub fn feature_point_array(&self) -> [Option<[f32; 3]>; NUM_FEATURE_POINTS] {
         let mut out = [None; NUM_FEATURE_POINTS];
