@@ -10,6 +10,8 @@
 //! position changed, and re-transforms to world space only what changed unless the mesh's
 //! world matrix changed (then the whole instance, four vertices at a time).
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use std::sync::Arc;
 
 use glam::{Mat3A, Mat4, Vec3, Vec3A, Vec4};
@@ -216,7 +218,9 @@ impl Engine {
                     return Err(bad(ti, id, part, format!("geometry #{} does not exist", m.geometry)));
                 };
                 deform::validate(m, g.positions.len()).map_err(|rule| bad(ti, id, part, rule))?;
-                deformable[m.geometry] = true;
+                if let Some(d) = deformable.get_mut(m.geometry) {
+                    *d = true;
+                }
                 meshes.push(MeshDriver {
                     source,
                     mesh: CompiledMesh::new(m, unit, options.sign, options.out_of_range),
@@ -595,7 +599,7 @@ impl Engine {
         self.update(state);
         let mut out = avatar.clone();
         for (gi, (g, st)) in out.geometries.iter_mut().zip(self.scratch.geoms.iter()).enumerate() {
-            if !self.rig.deformable[gi] {
+            if self.rig.deformable.get(gi) != Some(&true) {
                 continue;
             }
             g.positions = st.pos.iter().map(|&p| Vec3::from(p)).collect();
@@ -790,6 +794,14 @@ fn lanes(a: Vec3A, b: Vec3A, c: Vec3A, d: Vec3A) -> [Vec4; 3] {
     [Vec4::new(a.x, b.x, c.x, d.x), Vec4::new(a.y, b.y, c.y, d.y), Vec4::new(a.z, b.z, c.z, d.z)]
 }
 
+/// Lane-wise `(x * a[k] + y * b[k]) + z * c[k]` for k = 0, 1, 2 (the rows of a 3x3 product
+/// of four vectors at a time, with splatted matrix entries).
+#[inline(always)]
+fn combine(x: Vec4, y: Vec4, z: Vec4, a: [Vec4; 3], b: [Vec4; 3], c: [Vec4; 3]) -> [Vec4; 3] {
+    let ([a0, a1, a2], [b0, b1, b2], [c0, c1, c2]) = (a, b, c);
+    [(x * a0 + y * b0) + z * c0, (x * a1 + y * b1) + z * c1, (x * a2 + y * b2) + z * c2]
+}
+
 /// `out[i] = m.transform_point3a(src[i])`, four points at a time in structure-of-arrays
 /// form (the same products and sums per lane, so the same bits).
 fn transform_points(m: &Mat4, src: &[Vec3A], out: &mut [Vec3]) {
@@ -800,11 +812,12 @@ fn transform_points(m: &Mat4, src: &[Vec3A], out: &mut [Vec3]) {
     for (s, o) in (&mut s4).zip(&mut o4) {
         let (&[a, b, c, d], [oa, ob, oc, od]) = (s, o) else { continue };
         let [x, y, z] = lanes(a, b, c, d);
-        let r = [0, 1, 2].map(|k| ((x * m0[k] + y * m1[k]) + z * m2[k]) + m3[k]);
-        *oa = Vec3::new(r[0].x, r[1].x, r[2].x);
-        *ob = Vec3::new(r[0].y, r[1].y, r[2].y);
-        *oc = Vec3::new(r[0].z, r[1].z, r[2].z);
-        *od = Vec3::new(r[0].w, r[1].w, r[2].w);
+        let ([c0, c1, c2], [t0, t1, t2]) = (combine(x, y, z, m0, m1, m2), m3);
+        let (r0, r1, r2) = (c0 + t0, c1 + t1, c2 + t2);
+        *oa = Vec3::new(r0.x, r1.x, r2.x);
+        *ob = Vec3::new(r0.y, r1.y, r2.y);
+        *oc = Vec3::new(r0.z, r1.z, r2.z);
+        *od = Vec3::new(r0.w, r1.w, r2.w);
     }
     for (o, &p) in o4.into_remainder().iter_mut().zip(s4.remainder()) {
         *o = m.transform_point3a(p).into();
@@ -820,11 +833,11 @@ fn transform_vectors(mat: &Mat3A, src: &[Vec3A], out: &mut [Vec3]) {
     for (s, o) in (&mut s4).zip(&mut o4) {
         let (&[a, b, c, d], [oa, ob, oc, od]) = (s, o) else { continue };
         let [x, y, z] = lanes(a, b, c, d);
-        let r = [0, 1, 2].map(|k| (x * m0[k] + y * m1[k]) + z * m2[k]);
-        *oa = Vec3::new(r[0].x, r[1].x, r[2].x);
-        *ob = Vec3::new(r[0].y, r[1].y, r[2].y);
-        *oc = Vec3::new(r[0].z, r[1].z, r[2].z);
-        *od = Vec3::new(r[0].w, r[1].w, r[2].w);
+        let [r0, r1, r2] = combine(x, y, z, m0, m1, m2);
+        *oa = Vec3::new(r0.x, r1.x, r2.x);
+        *ob = Vec3::new(r0.y, r1.y, r2.y);
+        *oc = Vec3::new(r0.z, r1.z, r2.z);
+        *od = Vec3::new(r0.w, r1.w, r2.w);
     }
     for (o, &n) in o4.into_remainder().iter_mut().zip(s4.remainder()) {
         *o = (*mat * n).into();

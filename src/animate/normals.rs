@@ -15,6 +15,8 @@
 //! region pass works on a compact copy of the region (its vertices renumbered 0..R, their
 //! positions and sums in two parallel arrays), so each corner costs one bounds check.
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use glam::Vec3A;
 
 /// Cached triangle and vertex normals of one geometry.
@@ -126,11 +128,14 @@ impl NormalCache {
                 }
             }
         }
-        for i in 0..n {
-            count[i + 1] += count[i];
+        // Prefix sums: count[v] becomes the start of vertex v's list.
+        let mut running = 0u32;
+        for c in count.iter_mut() {
+            running += *c;
+            *c = running;
         }
         let mut fill = count.clone();
-        self.incident = vec![0; count[n] as usize];
+        self.incident = vec![0; count.last().copied().unwrap_or(0) as usize];
         for (ti, t) in self.tris.iter().enumerate() {
             for &c in t {
                 if let Some(slot) = fill.get_mut(c as usize) {
@@ -142,7 +147,12 @@ impl NormalCache {
             }
         }
         self.offsets = count;
-        self.verts = (0..n as u32).filter(|&v| self.offsets[v as usize + 1] > self.offsets[v as usize]).collect();
+        self.verts = self
+            .offsets
+            .windows(2)
+            .enumerate()
+            .filter_map(|(v, w)| matches!(w, [a, b] if b > a).then_some(v as u32))
+            .collect();
         let mut local = vec![u32::MAX; n];
         for (r, &v) in self.verts.iter().enumerate() {
             if let Some(l) = local.get_mut(v as usize) {
@@ -156,9 +166,8 @@ impl NormalCache {
         self.local_pos = vec![Vec3A::ZERO; self.verts.len()];
         self.local_sum = vec![Vec3A::ZERO; self.verts.len()];
         self.tri_stamp = vec![0; self.tris.len()];
-        for v in 0..n {
-            self.normals[v] = self.vertex_normal(v);
-        }
+        let normals: Vec<Vec3A> = (0..n).map(|v| self.vertex_normal(v)).collect();
+        self.normals = normals;
     }
 
     /// Current unit normals.
@@ -373,8 +382,9 @@ impl CreaseTable {
                 }
                 let known = slots_of_vertex.get(c as usize).and_then(|slots| {
                     slots.iter().copied().find(|&sl| {
-                        let (a, b) = (offsets[sl as usize] as usize, offsets[sl as usize + 1] as usize);
-                        tris.get(a..b) == Some(&set[..])
+                        let (a, b) = (offsets.get(sl as usize), offsets.get(sl as usize + 1));
+                        let (Some(&a), Some(&b)) = (a, b) else { return false };
+                        tris.get(a as usize..b as usize) == Some(&set[..])
                     })
                 });
                 let slot = match known {
@@ -389,7 +399,9 @@ impl CreaseTable {
                         sl
                     }
                 };
-                corner_slot[ti * 3 + k] = slot;
+                if let Some(cs) = corner_slot.get_mut(ti * 3 + k) {
+                    *cs = slot;
+                }
             }
         }
         CreaseTable { corner_slot, offsets, tris }
@@ -411,7 +423,11 @@ impl CreaseTable {
         out.clear();
         out.extend(self.offsets.windows(2).map(|w| {
             let mut acc = Vec3A::ZERO;
-            for &t in self.tris.get(w[0] as usize..w[1] as usize).unwrap_or(&[]) {
+            let range = match w {
+                [a, b] => *a as usize..*b as usize,
+                _ => 0..0,
+            };
+            for &t in self.tris.get(range).unwrap_or(&[]) {
                 acc += face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
             }
             unit(acc)
@@ -436,7 +452,10 @@ impl CreaseTable {
         out.clear();
         out.extend(self.corner_slot.chunks_exact(3).map(|c| {
             let get = |s: u32| scratch.mapped.get(s as usize).copied().unwrap_or(glam::Vec3::Z);
-            [get(c[0]), get(c[1]), get(c[2])]
+            match c {
+                [a, b, c] => [get(*a), get(*b), get(*c)],
+                _ => [glam::Vec3::Z; 3],
+            }
         }));
     }
 }

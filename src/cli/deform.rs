@@ -84,7 +84,7 @@ pub fn run(args: &DeformArgs) -> Result<(), Box<dyn std::error::Error>> {
         // The engine poses instances of this avatar, so every geometry index is in range; a
         // missing one is reported rather than indexed.
         // Positions are in world space, so the triangles are wound as they face there.
-        let named: Vec<(&crate::face::Geometry, String, std::borrow::Cow<'_, [[u32; 3]]>)> = pose
+        let named: Vec<NamedMesh<'_>> = pose
             .meshes
             .iter()
             .map(|m| {
@@ -118,6 +118,9 @@ pub fn run(args: &DeformArgs) -> Result<(), Box<dyn std::error::Error>> {
     }
     Ok(())
 }
+
+/// A posed mesh's geometry, its OBJ object name and its world-space triangles.
+type NamedMesh<'a> = (&'a crate::face::Geometry, String, std::borrow::Cow<'a, [[u32; 3]]>);
 
 #[cfg(test)]
 mod tests {
