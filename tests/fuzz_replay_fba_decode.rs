@@ -1,20 +1,16 @@
 //! Replays the fuzz corpora of `fba_decode` and `fba_roundtrip` through the same library
 //! calls as the fuzz targets, so CI catches regressions without a nightly toolchain.
 
-use std::path::Path;
+mod common;
 
 use fba::bitstream::{decode, dump, encode, DecoderOptions, EncoderSettings};
 
 fn corpus(target: &str) -> Vec<(String, Vec<u8>)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(target);
-    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file())
+    let files: Vec<(String, Vec<u8>)> = common::corpus_files(target)
+        .into_iter()
         .map(|p| (p.display().to_string(), std::fs::read(&p).unwrap()))
         .collect();
-    files.sort();
-    assert!(!files.is_empty(), "empty corpus {}", dir.display());
+    assert!(!files.is_empty(), "empty corpus {target}");
     files
 }
 

@@ -2,7 +2,7 @@
 //! `epf_parse`, `points_json`, `obj_parse`, including their `regressions/` folders) on stable
 //! Rust through the same check functions the targets call (`fuzz/checks/*.rs`).
 
-use std::path::Path;
+mod common;
 
 mod codec_roundtrip {
     include!("../fuzz/checks/codec_roundtrip.rs");
@@ -21,19 +21,11 @@ mod obj_parse {
 }
 
 fn replay(target: &str, check: fn(&[u8]), min: usize) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(target);
-    let mut n = 0;
-    for sub in [dir.clone(), dir.join("regressions")] {
-        let Ok(entries) = std::fs::read_dir(&sub) else { continue };
-        for e in entries {
-            let p = e.unwrap().path();
-            if p.is_file() {
-                check(&std::fs::read(&p).unwrap());
-                n += 1;
-            }
-        }
+    let files = common::corpus_files(target);
+    for p in &files {
+        check(&std::fs::read(p).unwrap());
     }
-    assert!(n >= min, "{target}: only {n} corpus files in {}", dir.display());
+    assert!(files.len() >= min, "{target}: only {} corpus files", files.len());
 }
 
 #[test]

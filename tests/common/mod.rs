@@ -66,3 +66,16 @@ pub fn rig_inputs() -> (Vec<u8>, Vec<u8>) {
     });
     (std::fs::read(&obj).unwrap(), serde_json::to_vec_pretty(&doc).unwrap())
 }
+
+/// Every file of fuzz target `target`'s committed corpus: `fuzz/corpus/TARGET/` and its
+/// `regressions/` (minimised crashers), sorted by path.
+pub fn corpus_files(target: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(target);
+    let mut out = Vec::new();
+    for folder in [dir.clone(), dir.join("regressions")] {
+        let Ok(entries) = std::fs::read_dir(&folder) else { continue };
+        out.extend(entries.map(|e| e.unwrap().path()).filter(|p| p.is_file()));
+    }
+    out.sort();
+    out
+}
