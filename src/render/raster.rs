@@ -18,6 +18,8 @@
 //! with an RGB ImageTexture replacing the diffuse colour. Colours are used as given
 //! (no gamma conversion), as classic VRML browsers do. Transparency is ignored (opaque).
 
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3, Vec3A, Vec4};
@@ -498,13 +500,14 @@ impl Buffers {
     /// Record a triangle (snapped corners, signed doubled area `area`, nonzero) and
     /// scan-convert it. Returns whether any sample centre lay inside it.
     fn push_triangle(&mut self, s: [ScreenVert; 3], area: i64, corners: [Corner; 3], meta: TriMeta) -> bool {
-        // Rasterise with positive orientation.
-        let o = if area < 0 { [0usize, 2, 1] } else { [0, 1, 2] };
         let Ok(id) = u32::try_from(self.tris.len()) else { return false };
         if id == EMPTY || area == 0 {
             return false;
         }
-        let (x, y) = (o.map(|k| s[k].x), o.map(|k| s[k].y));
+        // Rasterise with positive orientation.
+        let ([s0, s1, s2], [c0, c1, c2]) = (s, corners);
+        let (s, corners) = if area < 0 { ([s0, s2, s1], [c0, c2, c1]) } else { ([s0, s1, s2], [c0, c1, c2]) };
+        let (x, y) = (s.map(|v| v.x), s.map(|v| v.y));
         let inv = SUB as f64 / area.unsigned_abs() as f64;
         let grad = |d: i64| (d as f64 * inv) as f32;
         self.tris.push(RasterTri {
@@ -512,11 +515,11 @@ impl Buffers {
             y0: y[0] as f32 / SUB as f32,
             l1: [grad(y[2] - y[0]), grad(x[0] - x[2])],
             l2: [grad(y[0] - y[1]), grad(x[1] - x[0])],
-            inv_w: o.map(|k| s[k].inv_w),
-            corners: o.map(|k| corners[k]),
+            inv_w: s.map(|v| v.inv_w),
+            corners,
             meta,
         });
-        let covered = self.rasterize(x, y, o.map(|k| s[k].z), id);
+        let covered = self.rasterize(x, y, s.map(|v| v.z), id);
         if !covered {
             self.tris.pop();
         }
@@ -545,19 +548,19 @@ impl Buffers {
         if x0 > x1 || y0 > y1 {
             return false;
         }
-        // Edges opposite each vertex: e0 = v1->v2, e1 = v2->v0, e2 = v0->v1.
-        let edges = [(1usize, 2usize), (2, 0), (0, 1)];
         let px = x0 * SUB + half;
         let py = y0 * SUB + half;
-        let mut row = [0i64; 3];
-        let mut step_x = [0i64; 3];
-        let mut step_y = [0i64; 3];
-        for (k, &(a, b)) in edges.iter().enumerate() {
-            let bias = if is_top_left(x[a], y[a], x[b], y[b]) { 0 } else { -1 };
-            row[k] = orient(x[a], y[a], x[b], y[b], px, py) + bias;
-            step_x[k] = -(y[b] - y[a]) * SUB;
-            step_y[k] = (x[b] - x[a]) * SUB;
-        }
+        // Edge a->b: its function at the first sample (top-left biased) and its steps.
+        let edge = |(ax, ay): (i64, i64), (bx, by): (i64, i64)| {
+            let bias = if is_top_left(ax, ay, bx, by) { 0 } else { -1 };
+            (orient(ax, ay, bx, by, px, py) + bias, -(by - ay) * SUB, (bx - ax) * SUB)
+        };
+        // Edges opposite each vertex: e0 = v1->v2, e1 = v2->v0, e2 = v0->v1.
+        let (v0, v1, v2) = ((x[0], y[0]), (x[1], y[1]), (x[2], y[2]));
+        let edges = [edge(v1, v2), edge(v2, v0), edge(v0, v1)];
+        let mut row = edges.map(|e| e.0);
+        let step_x = edges.map(|e| e.1);
+        let step_y = edges.map(|e| e.2);
         // Depth is affine in screen space: z = z0 + l1 (z1 - z0) + l2 (z2 - z0).
         let inv_area = 1.0 / area as f64;
         let (dz1, dz2) = (f64::from(z[1] - z[0]), f64::from(z[2] - z[0]));
@@ -607,6 +610,27 @@ impl Buffers {
             z_row += dzdy;
         }
         covered
+    }
+}
+
+/// One distinct triangle (or the background) among the samples of a pixel, see
+/// [`Renderer::resolve_mixed`].
+#[derive(Clone, Copy, Debug)]
+struct Group {
+    id: u32,
+    /// Samples it covers and the sum of their centres.
+    count: u32,
+    sum: (f32, f32),
+    /// Rank (after sorting) of the leader of its continuous surface (`usize::MAX`: none yet).
+    leader: usize,
+    /// As the leader: samples of the whole surface and the sum of their centres.
+    total: u32,
+    centre: (f32, f32),
+}
+
+impl Default for Group {
+    fn default() -> Self {
+        Group { id: EMPTY, count: 0, sum: (0.0, 0.0), leader: usize::MAX, total: 0, centre: (0.0, 0.0) }
     }
 }
 
@@ -834,8 +858,9 @@ impl Renderer {
                 let has_texture = self.textures.get(mesh.geometry).is_some_and(|t| t.is_some());
                 let uvs = info.corner_uvs.as_ref().filter(|_| has_texture);
                 let corner_uv = uvs.and_then(|u| u.get(d.triangle as usize)).copied().unwrap_or([Vec2::ZERO; 3]);
-                let corners =
-                    [0, 1, 2].map(|k| Corner { nrm: d.normals[k], ..mesh_corner(mesh, tri[k], corner_uv[k]) });
+                let ([n0, n1, n2], [v0, v1, v2], [u0, u1, u2]) = (d.normals, *tri, corner_uv);
+                let corner = |nrm, vert, uv| Corner { nrm, ..mesh_corner(mesh, vert, uv) };
+                let corners = [corner(n0, v0, u0), corner(n1, v1, u1), corner(n2, v2, u2)];
                 let meta =
                     TriMeta { geometry: mesh.geometry as u32, mesh: d.mesh, source: d.triangle, two_sided: true };
                 self.buffers.push_triangle(d.screen, d.area, corners, meta);
@@ -891,11 +916,16 @@ impl Renderer {
             );
         }
         let corner_normals = &scratch.corner_normals;
-        let corner = |t: usize, k: usize, vert: u32, uv: Vec2| {
-            let c = mesh_corner(mesh, vert, uv);
+        // The corners of triangle `t`, with its per-corner normals across creases.
+        let corners_of = |t: usize, &[v0, v1, v2]: &[u32; 3], [u0, u1, u2]: [Vec2; 3]| {
+            let [c0, c1, c2] = [mesh_corner(mesh, v0, u0), mesh_corner(mesh, v1, u1), mesh_corner(mesh, v2, u2)];
             match corner_normals.get(t) {
-                Some(n) => Corner { nrm: Vec3A::from(n[k]), ..c },
-                None => c,
+                Some(&[n0, n1, n2]) => [
+                    Corner { nrm: Vec3A::from(n0), ..c0 },
+                    Corner { nrm: Vec3A::from(n1), ..c1 },
+                    Corner { nrm: Vec3A::from(n2), ..c2 },
+                ],
+                None => [c0, c1, c2],
             }
         };
 
@@ -930,7 +960,7 @@ impl Renderer {
                 if (area < 0) == mirrored {
                     // Back face: culled, or drawn in the second pass.
                     if !info.solid {
-                        let normals = [0, 1, 2].map(|k| corner(t, k, tri[k], corner_uv[k]).nrm);
+                        let normals = corners_of(t, tri, corner_uv).map(|c| c.nrm);
                         self.deferred.push(Deferred {
                             screen: [s0, s1, s2],
                             area,
@@ -941,7 +971,7 @@ impl Renderer {
                     }
                     continue;
                 }
-                let corners = [0, 1, 2].map(|k| corner(t, k, tri[k], corner_uv[k]));
+                let corners = corners_of(t, tri, corner_uv);
                 self.buffers.push_triangle([s0, s1, s2], area, corners, meta_of(t));
             } else {
                 let (Some(&c0), Some(&c1), Some(&c2)) =
@@ -949,15 +979,17 @@ impl Renderer {
                 else {
                     continue;
                 };
-                let clip = [c0, c1, c2];
-                let verts = [0, 1, 2].map(|k| {
-                    let c = corner(t, k, tri[k], corner_uv[k]);
-                    ClipVert { clip: clip[k], pos: c.pos, nrm: c.nrm, uv: c.uv }
-                });
+                let vert = |c: Corner, clip: Vec4| ClipVert { clip, pos: c.pos, nrm: c.nrm, uv: c.uv };
+                let [a0, a1, a2] = corners_of(t, tri, corner_uv);
+                let verts = [vert(a0, c0), vert(a1, c1), vert(a2, c2)];
                 let mut poly = [ClipVert::default(); MAX_CLIP_VERTS];
                 let count = clip_polygon(&verts, &mut poly);
-                for k in 1..count.saturating_sub(1) {
-                    let piece = [poly[0], poly[k], poly[k + 1]];
+                // A fan around the first vertex (nothing when fewer than 3 are left).
+                let Some((&first, rest)) = poly.get(..count).and_then(|p| p.split_first()) else { continue };
+                for pair in rest.windows(2) {
+                    // Always two: `windows(2)`.
+                    let &[second, third] = pair else { continue };
+                    let piece = [first, second, third];
                     let Some(s) = project_all(&piece, sw, sh) else { continue };
                     let area = orient(s[0].x, s[0].y, s[1].x, s[1].y, s[2].x, s[2].y);
                     if area == 0 || ((area < 0) == mirrored && info.solid) {
@@ -982,7 +1014,10 @@ impl Renderer {
         let bg_px = quantise(bg);
         let width = self.options.width as usize;
         let half = n as f32 * 0.5;
-        let mut ids = [EMPTY; MAX_PIXEL_SAMPLES];
+        let mut id_buf = [EMPTY; MAX_PIXEL_SAMPLES];
+        // The samples of one pixel, row-major. Never empty and at most MAX_PIXEL_SAMPLES: the
+        // constructor keeps `supersample` in 1..=MAX_SUPERSAMPLE.
+        let Some(ids) = id_buf.get_mut(..nn).filter(|ids| !ids.is_empty()) else { return };
         // Sample centres inside a pixel, row-major (computed once: an integer division per
         // sample of every silhouette pixel was measurable).
         let mut centres = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
@@ -1008,23 +1043,24 @@ impl Renderer {
                 out.copy_from_slice(&bg_px);
             }
             for (px, out) in (lo..hi).zip(middle.chunks_exact_mut(3)) {
-                for sy in 0..n {
+                // `ids` holds n x n: exactly n rows of n.
+                for (sy, dst) in ids.chunks_exact_mut(n).enumerate() {
                     let base = (py * n + sy) * sw + px * n;
-                    let dst = &mut ids[sy * n..sy * n + n];
                     match self.buffers.ids.get(base..base + n) {
                         Some(src) => dst.copy_from_slice(src),
                         None => dst.fill(EMPTY),
                     }
                 }
-                let first = ids[0];
-                let colour = if ids[1..nn].iter().all(|&i| i == first) {
+                // Never empty (checked above).
+                let Some((&first, rest)) = ids.split_first() else { continue };
+                let colour = if rest.iter().all(|&i| i == first) {
                     if first == EMPTY {
                         out.copy_from_slice(&bg_px);
                         continue;
                     }
                     self.shade_id(first, (px * n) as f32 + half, (py * n) as f32 + half)
                 } else {
-                    self.resolve_mixed(&ids[..nn], &centres, (px * n) as f32, (py * n) as f32, bg)
+                    self.resolve_mixed(ids, &centres, (px * n) as f32, (py * n) as f32, bg)
                 };
                 out.copy_from_slice(&quantise(colour));
             }
@@ -1042,58 +1078,62 @@ impl Renderer {
         y0: f32,
         bg: Vec3A,
     ) -> Vec3A {
-        // Distinct ids with their sample counts and sample-centre sums.
-        let mut id = [EMPTY; MAX_PIXEL_SAMPLES];
-        let mut count = [0u32; MAX_PIXEL_SAMPLES];
-        let mut sum = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
+        // Distinct ids with their sample counts and sample-centre sums; at most one per sample,
+        // and there are at most MAX_PIXEL_SAMPLES samples (the zip with `centres`).
+        let mut groups = [Group::default(); MAX_PIXEL_SAMPLES];
         let mut k = 0;
         for (&s, &(cx, cy)) in ids.iter().zip(centres) {
-            let slot = match id[..k].iter().position(|&t| t == s) {
+            let slot = match groups.iter().take(k).position(|g| g.id == s) {
                 Some(slot) => slot,
                 None => {
-                    id[k] = s;
                     k += 1;
                     k - 1
                 }
             };
-            count[slot] += 1;
-            sum[slot].0 += cx;
-            sum[slot].1 += cy;
+            // Always present: slot < k <= MAX_PIXEL_SAMPLES.
+            let Some(g) = groups.get_mut(slot) else { break };
+            g.id = s;
+            g.count += 1;
+            g.sum.0 += cx;
+            g.sum.1 += cy;
         }
-        // Largest first, so a surface is shaded with the triangle covering most of it.
-        let mut order = [0usize; MAX_PIXEL_SAMPLES];
-        for (i, o) in order.iter_mut().enumerate().take(k) {
-            *o = i;
-        }
-        order[..k].sort_by(|&a, &b| count[b].cmp(&count[a]));
-        // Group the triangles into continuous surfaces; each group keeps its leader's index.
-        let mut leader = [usize::MAX; MAX_PIXEL_SAMPLES];
-        let mut total = [0u32; MAX_PIXEL_SAMPLES];
-        let mut centre = [(0f32, 0f32); MAX_PIXEL_SAMPLES];
+        let Some(groups) = groups.get_mut(..k) else { return bg };
+        // Largest first, so a surface is shaded with the triangle covering most of it (stable:
+        // equal counts keep the order of first appearance).
+        groups.sort_by_key(|g| std::cmp::Reverse(g.count));
+        // Group the triangles into continuous surfaces; each group keeps its leader's rank.
         let mut acc = Vec3A::ZERO;
-        for (rank, &a) in order[..k].iter().enumerate() {
-            if id[a] == EMPTY {
-                acc += bg * count[a] as f32;
+        for rank in 0..groups.len() {
+            // Always present: rank < groups.len().
+            let Some((before, rest)) = groups.split_at_mut_checked(rank) else { break };
+            let Some((a, _)) = rest.split_first_mut() else { break };
+            if a.id == EMPTY {
+                acc += bg * a.count as f32;
                 continue;
             }
-            let tri_a = self.buffers.tris.get(id[a] as usize);
-            let joined = order[..rank].iter().copied().find(|&b| {
-                id[b] != EMPTY
-                    && match (tri_a, self.buffers.tris.get(id[b] as usize)) {
+            let tri_a = self.buffers.tris.get(a.id as usize);
+            let joined = before.iter().find(|b| {
+                b.id != EMPTY
+                    && match (tri_a, self.buffers.tris.get(b.id as usize)) {
                         (Some(ta), Some(tb)) => ta.continues(tb),
                         _ => false,
                     }
             });
-            let l = joined.map_or(a, |b| leader[b]);
-            leader[a] = l;
-            total[l] += count[a];
-            centre[l].0 += sum[a].0;
-            centre[l].1 += sum[a].1;
+            let l = joined.map_or(rank, |b| b.leader);
+            a.leader = l;
+            let (count, sum) = (a.count, a.sum);
+            // A joined group's leader ranks before it.
+            let leader = if l == rank { Some(a) } else { before.get_mut(l) };
+            if let Some(g) = leader {
+                g.total += count;
+                g.centre.0 += sum.0;
+                g.centre.1 += sum.1;
+            }
         }
-        for &a in &order[..k] {
-            if leader[a] == a && total[a] > 0 {
-                let c = total[a] as f32;
-                acc += self.shade_id(id[a], x0 + centre[a].0 / c, y0 + centre[a].1 / c) * c;
+        for (rank, g) in groups.iter().enumerate() {
+            if g.leader == rank && g.total > 0 {
+                let c = g.total as f32;
+                acc += self.shade_id(g.id, x0 + g.centre.0 / c, y0 + g.centre.1 / c) * c;
             }
         }
         acc / ids.len().max(1) as f32
@@ -1196,24 +1236,26 @@ fn clip_polygon(tri: &[ClipVert; 3], out: &mut [ClipVert; MAX_CLIP_VERTS]) -> us
     let mut b = [ClipVert::default(); MAX_CLIP_VERTS];
     for plane in 0..NUM_PLANES {
         let mut nb = 0;
-        for i in 0..na {
-            let cur = a[i];
-            let next = a[(i + 1) % na];
+        // Appends to `b`, dropping what does not fit.
+        let mut push = |v: ClipVert| {
+            if let Some(slot) = b.get_mut(nb) {
+                *slot = v;
+                nb += 1;
+            }
+        };
+        let poly = a.get(..na).unwrap_or(&[]);
+        // Each vertex with its successor (the last with the first).
+        for (&cur, &next) in poly.iter().zip(poly.iter().cycle().skip(1)) {
             let dc = plane_distance(cur.clip, plane);
             let dn = plane_distance(next.clip, plane);
             if dc >= 0.0 {
-                if nb < MAX_CLIP_VERTS {
-                    b[nb] = cur;
-                    nb += 1;
+                push(cur);
+                if dn < 0.0 {
+                    push(ClipVert::lerp(&cur, &next, dc / (dc - dn)));
                 }
-                if dn < 0.0 && nb < MAX_CLIP_VERTS {
-                    b[nb] = ClipVert::lerp(&cur, &next, dc / (dc - dn));
-                    nb += 1;
-                }
-            } else if dn >= 0.0 && nb < MAX_CLIP_VERTS {
+            } else if dn >= 0.0 {
                 // From the inside vertex, as the neighbour sharing this edge computes it.
-                b[nb] = ClipVert::lerp(&next, &cur, dn / (dn - dc));
-                nb += 1;
+                push(ClipVert::lerp(&next, &cur, dn / (dn - dc)));
             }
         }
         a = b;
@@ -1222,7 +1264,9 @@ fn clip_polygon(tri: &[ClipVert; 3], out: &mut [ClipVert; MAX_CLIP_VERTS]) -> us
             return 0;
         }
     }
-    out[..na].copy_from_slice(&a[..na]);
+    for (o, v) in out.iter_mut().zip(&a).take(na) {
+        *o = *v;
+    }
     na
 }
 
