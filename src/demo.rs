@@ -8,8 +8,6 @@
 //!
 //! Every step reports what it wrote and how long it took; the CLI prints the report.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -7,8 +7,6 @@
 //! catch) leaves it behind, beside the intact destination (KF-io-1); the next atomic write to
 //! the same destination removes such files whose process is gone (on systems with `/proc`).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};

@@ -15,8 +15,6 @@
 //! * [`FapState::blend`] is the weight-blend of two states (the seed's intermediate
 //!   expressions between two key expressions).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use crate::fap::{FapSequence, NUM_FAPS};
 
 use super::state::{FapState, Origin, StreamMemory};

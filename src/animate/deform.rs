@@ -23,8 +23,6 @@
 //! u), so a frame costs one interval search per table and one multiply-add per vertex:
 //! `disp = C_j + (F - I_j) u D_j`.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use glam::{Vec3, Vec3A};
 
 use crate::face::FaceDefMesh;

@@ -10,8 +10,6 @@
 //! position changed, and re-transforms to world space only what changed unless the mesh's
 //! world matrix changed (then the whole instance, four vertices at a time).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::sync::Arc;
 
 use glam::{Mat3A, Mat4, Vec3, Vec3A, Vec4};

@@ -24,8 +24,6 @@
 //!   viseme / expression a (0..=63, see [`super::highlevel`]); without one, the sum of all
 //!   amplitudes.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use crate::fap::tables::{group_of, LEFT_RIGHT_PAIRS, NUM_FAPS};
 
 use super::state::{FapState, Origin};

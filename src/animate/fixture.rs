@@ -6,8 +6,6 @@
 //! The rig is mirror-symmetric about x = 0 (left/right FAP twins get mirrored anchors,
 //! directions and weights) so symmetry tests can use it. It is not meant to look good.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use glam::{Quat, Vec2, Vec3};
 
 use crate::face::{

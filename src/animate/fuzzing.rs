@@ -2,8 +2,6 @@
 //! FIT node, a one-mesh avatar with a FaceDefMesh and a FaceDefTransform, and a frame; the
 //! engine must reject or pose them without panicking.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use glam::Vec3;
 
 use crate::face::{

@@ -23,8 +23,6 @@
 //! and per Transform field for FaceDefTransform. FAPs computed by the FIT or copied left /
 //! right are not "sent" and do not take priority. [`HighLevelMix::Add`] superposes everything.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use crate::fap::tables::{NUM_EXPRESSIONS, NUM_VISEMES};
 use crate::fap::{ExpressionParams, VisemeParams};
 

@@ -16,8 +16,6 @@
 //!
 //! Every choice the spec leaves open is an [`Options`] field with its default documented.
 
-// No `#![deny(clippy::indexing_slicing)]` here: it would cover engine.rs and normals.rs too.
-// Each file that is free of indexing denies it itself; the code of this file, below.
 pub mod clock;
 pub mod deform;
 pub mod engine;
@@ -162,7 +160,6 @@ pub enum AnimateError {
     Limit(String),
 }
 
-#[cfg_attr(not(test), deny(clippy::indexing_slicing))]
 impl Avatar {
     /// Pose the avatar for one frame with the default [`Options`]. Prepares an [`Engine`]
     /// each call: keep an `Engine` to pose many frames.

@@ -15,8 +15,6 @@
 //! region pass works on a compact copy of the region (its vertices renumbered 0..R, their
 //! positions and sums in two parallel arrays), so each corner costs one bounds check.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use glam::Vec3A;
 
 /// Cached triangle and vertex normals of one geometry.

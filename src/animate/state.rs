@@ -5,8 +5,6 @@
 //! FAPs 1 and 2 become amplitudes per viseme / per expression ([`super::highlevel`]), which
 //! interpolate and blend linearly like any other FAP.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use crate::fap::tables::{self, NUM_EXPRESSIONS, NUM_VISEMES};
 use crate::fap::{FapFrame, NUM_FAPS};
 

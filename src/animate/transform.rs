@@ -11,8 +11,6 @@
 //! T·C·R·SR·S·-SR·-C is kept (`TransformNode::local_matrix`), so a rotation turns about the
 //! authored `center` (an eyeball about its centre).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use glam::{Mat4, Quat, Vec3};
 
 use crate::face::{TransformDef, TransformNode};

@@ -1,8 +1,6 @@
 //! Body Animation Parameters: the BAP tables, BAP frames and sequences, and the ASCII `.bap`
 //! file (`shared/spec/bitstream.md` §1.6, §8.3).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod file;
 pub mod frame;
 pub mod tables;

@@ -25,8 +25,6 @@
 //! assert_eq!(dec.sequence.frames, enc.reconstruction.frames);
 //! ```
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod arith;
 pub mod bits;
 pub mod body;

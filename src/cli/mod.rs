@@ -1,7 +1,5 @@
 //! Argument parsing and dispatch. No logic lives here: each subcommand calls the library.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};

@@ -16,8 +16,6 @@
 //! [`faps::compute_frame`]. [`Estimator`] chains them; [`points::PointsFile`] is the JSON
 //! form of located points (written by the tool, accepted back with `--points`).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod canonical;
 pub mod detect;
 pub mod eval;

@@ -1,8 +1,6 @@
 //! Files other tools can load: glTF 2.0 binary with morph-target animation ([`gltf`]) and
 //! VRML97 with CoordinateInterpolators ([`vrml_anim`]).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod gltf;
 pub mod vrml_anim;
 

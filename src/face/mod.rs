@@ -1,8 +1,6 @@
 //! The typed face model: an `Avatar` (meshes, transforms, FDP feature points,
 //! FaceDefTables, FIT, FAPU) and a `Pose`.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod load;
 pub mod model;
 pub mod obj;

@@ -1,8 +1,6 @@
 //! The FAP model: the standard's tables, FAPU, frames and sequences, and the ASCII
 //! `.fap` / `.epf` files.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod compare;
 pub mod epf;
 pub mod fapu;

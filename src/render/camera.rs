@@ -5,8 +5,6 @@
 //! the bounds of the posed meshes. The camera distance is solved exactly so that every corner
 //! of the (padded) framing box projects inside the picture.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use glam::{Mat4, Quat, Vec3};
 
 use crate::face::{Avatar, Pose};

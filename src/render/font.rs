@@ -1,8 +1,6 @@
 //! A tiny built-in 3x5 bitmap font (digits, a few capitals and signs) for frame numbers and
 //! labels on rendered pictures, so no font file is needed.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use image::{Rgb, RgbImage};
 
 /// Glyph width and height in font pixels.

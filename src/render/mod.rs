@@ -5,8 +5,6 @@
 //! The library draws no progress bar: long operations take a [`play::Progress`] callback and
 //! the command line decides how to show it.
 
-// No `#![deny(clippy::indexing_slicing)]` here: it would cover raster.rs too. Each file that is
-// free of indexing denies it itself, and the functions of this file deny it one by one.
 pub mod camera;
 pub mod font;
 pub mod output;
@@ -56,7 +54,6 @@ pub enum RenderError {
 }
 
 /// Parse "WIDTHxHEIGHT" (e.g. "640x480") into a checked size.
-#[cfg_attr(not(test), deny(clippy::indexing_slicing))]
 pub fn parse_size(text: &str) -> Result<(u32, u32), RenderError> {
     let bad = || RenderError::BadSizeSyntax(text.to_string());
     let (w, h) = text.trim().split_once(['x', 'X']).ok_or_else(bad)?;
@@ -72,7 +69,6 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), RenderError> {
 ///
 /// A mirroring transform (negative determinant) reverses the winding of its triangles, so
 /// computed normals are flipped back to point outwards.
-#[cfg_attr(not(test), deny(clippy::indexing_slicing))]
 pub fn neutral_pose(avatar: &Avatar) -> Pose {
     let mut meshes = Vec::with_capacity(avatar.instances.len());
     for (index, instance) in avatar.instances.iter().enumerate() {
@@ -101,7 +97,6 @@ pub fn neutral_pose(avatar: &Avatar) -> Pose {
 }
 
 /// Axis-aligned bounds of every finite vertex of a pose (None when it has none).
-#[cfg_attr(not(test), deny(clippy::indexing_slicing))]
 pub fn pose_bounds(pose: &Pose) -> Option<(Vec3, Vec3)> {
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);

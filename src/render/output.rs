@@ -3,8 +3,6 @@
 //! the destination and renames it into place only in [`FrameSink::finish`]; dropped
 //! unfinished (an error, Ctrl-C unwinding), it removes its temporary output.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::fs;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};

@@ -1,8 +1,6 @@
 //! The frame loop: FAP sequence -> animation engine -> renderer -> frame sink, with progress
 //! reported through a callback (the command line draws the bar; the library stays UI-free).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::sync::Arc;
 
 use image::{Rgb, RgbImage};

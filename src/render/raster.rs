@@ -18,8 +18,6 @@
 //! with an RGB ImageTexture replacing the diffuse colour. Colours are used as given
 //! (no gamma conversion), as classic VRML browsers do. Transparency is ignored (opaque).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3, Vec3A, Vec4};

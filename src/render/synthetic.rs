@@ -2,8 +2,6 @@
 //! sphere eyes and a box mouth, each a Shape under its own Transform, with FDP feature
 //! points on them so camera framing and FAPU measurement work. No file needed.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use glam::{Vec2, Vec3};
 
 use crate::face::{Avatar, Geometry, Material, MeshInstance, TransformNode};

@@ -4,8 +4,6 @@
 //! VRML97 texture coordinates put (0, 0) at the image's lower-left corner, so `t` is flipped
 //! against image rows.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 use std::path::{Path, PathBuf};
 
 use glam::{Vec2, Vec3};

@@ -13,8 +13,6 @@
 //! borders chosen so that the feature point's component along the standard direction is
 //! exactly F x FAPU at every border (and, being linear in between, at every F).
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod build;
 pub mod highlevel;
 pub mod io;

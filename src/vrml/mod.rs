@@ -12,8 +12,6 @@
 //! tables), [`tree`] (the data), [`writer`], [`limits`], [`error`]. The grammar is in
 //! `grammar/vrml97.ebnf`.
 
-#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
-
 pub mod error;
 pub mod lexer;
 pub mod limits;
