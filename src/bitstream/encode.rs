@@ -28,6 +28,9 @@ use crate::fap::{ExpressionParams, FapFrame, FapSequence, VisemeParams};
 
 /// Rebuild rounds the hazard avoidance may take.
 const MAX_AVOIDANCE_ROUNDS: usize = 16;
+/// At most this many frames become I frames by [`EncoderSettings::intra_fallback`] (each costs
+/// one more planning round); past it the range error is returned.
+const MAX_INTRA_FALLBACKS: usize = 256;
 
 /// What a visage decoder would get wrong.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -193,6 +196,7 @@ pub fn encode_fba_controlled<M: AdaptiveModel>(
     let mut forced = BTreeSet::new();
     let mut start_codes = BTreeSet::new();
     let mut round = 0;
+    let mut fallbacks = 0;
     loop {
         let intra = if controls.is_empty() {
             intra_flags(face_seq, body_seq, n, settings, &forced)
@@ -203,8 +207,20 @@ pub fn encode_fba_controlled<M: AdaptiveModel>(
         let mut plan = plan_scheduled(face_seq, settings, &intra, &sched.fap_quant)?;
         let mut bplan = super::body::plan(body_seq, settings, &intra, &sched.bap_quant)?;
         renumber(&mut plan, &mut bplan, &numbers, settings.skips_from_numbers || !controls.is_empty());
-        let codes = choose_ranges_scheduled(face_seq, &plan, settings, &sched)?;
-        let bcodes = super::body::choose_ranges(body_seq, &bplan, settings, &sched)?;
+        let ranges = choose_ranges_scheduled(face_seq, &plan, settings, &sched)
+            .and_then(|codes| Ok((codes, super::body::choose_ranges(body_seq, &bplan, settings, &sched)?)));
+        let (codes, bcodes) = match ranges {
+            Ok(c) => c,
+            Err(e) => match intra_fallback_frame(&e, settings, controls, &intra) {
+                Some(frame) if fallbacks < MAX_INTRA_FALLBACKS => {
+                    fallbacks += 1;
+                    forced.insert(frame);
+                    warnings.push(format!("frame {frame} coded as an I frame: {e}"));
+                    continue;
+                }
+                _ => return Err(e),
+            },
+        };
         let parts = Parts { face: face_seq, plan: &plan, codes: &codes, bplan: &bplan, bcodes: &bcodes };
         let built = emit::<M>(&parts, settings, &intra, rate, &skips, &start_codes, &sched)?;
         let hazards = find_hazards(&built);
@@ -576,6 +592,7 @@ fn plan_scheduled(
                         min: if intra { 0 } else { -i64::from(max) },
                         max: i64::from(max),
                         code: 0,
+                        hint: "raise the quantiser",
                     });
                 }
                 let delta = if select { level } else { quant::dequantise(level, q) };
@@ -758,6 +775,13 @@ impl ParamWanted {
             min: -i64::from(lim),
             max: i64::from(lim),
             code: c,
+            hint: match (c >= MAX_RANGE_CODE, self.intra) {
+                (false, _) => "widen the range (auto-widen) or raise the quantiser",
+                (true, true) => "raise the quantiser",
+                (true, false) => {
+                    "raise the quantiser, or let the encoder code this frame as an I frame (intra fallback)"
+                }
+            },
         }
     }
 }
@@ -1002,6 +1026,25 @@ fn find_hazards(b: &Built) -> Vec<Hazard> {
     }
     out.sort_by_key(|h| (h.frame, h.bit));
     out
+}
+
+/// The P frame that [`EncoderSettings::intra_fallback`] turns into an I frame for range error
+/// `e`: only when the difference overflowed the widest range code, the setting is on, and
+/// the frame types are not given by controls.
+fn intra_fallback_frame(
+    e: &EncodeError,
+    settings: &EncoderSettings,
+    controls: &[FrameControl],
+    intra: &[bool],
+) -> Option<usize> {
+    match *e {
+        EncodeError::OutOfRange { frame, kind: "P", code: MAX_RANGE_CODE, .. }
+            if settings.intra_fallback && controls.is_empty() && intra.get(frame) == Some(&false) =>
+        {
+            Some(frame)
+        }
+        _ => None,
+    }
 }
 
 /// One avoidance step for a hazard; returns whether anything changed.

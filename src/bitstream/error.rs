@@ -160,7 +160,7 @@ pub enum EncodeError {
     /// A value (I frame) or difference (P frame) does not fit the signalled range.
     #[error(
         "frame {frame} (number {number}): {param} {what} {value} quantises to level {level}, outside the \
-         {kind}-frame range {min}..={max} (range code {code}); widen the range (auto-widen) or raise the quantiser"
+         {kind}-frame range {min}..={max} (range code {code}); {hint}"
     )]
     OutOfRange {
         /// Frame index in the sequence.
@@ -183,6 +183,8 @@ pub enum EncodeError {
         max: i64,
         /// Range code in force (31 = widest).
         code: u8,
+        /// What would make it fit.
+        hint: &'static str,
     },
     /// A field outside its domain (viseme > 14, expression > 6, ...).
     #[error("frame {frame} (number {number}): {param} = {value} is outside {min}..={max}")]

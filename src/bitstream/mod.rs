@@ -112,6 +112,37 @@ mod tests {
         assert!(matches!(encode(&seq, &widen), Err(EncodeError::OutOfRange { .. })));
     }
 
+    /// A P-frame difference past the widest range code: refused with a hint when the fallback
+    /// is off, coded as an I frame (reported) when it is on, and decoded exactly.
+    #[test]
+    fn p_difference_past_code_31_falls_back_to_an_intra_frame() {
+        let mut seq = FapSequence::new("jump", 25.0);
+        for (n, v) in [(0, 2 * 1800), (1, -2 * 1800), (2, -2 * 1790)] {
+            let mut f = FapFrame::new(n);
+            f.set(6, v); // stretch_l_cornerlip, bidirectional
+            seq.frames.push(f);
+        }
+        let strict = EncoderSettings { intra_fallback: false, ..EncoderSettings::default() };
+        match encode(&seq, &strict) {
+            Err(e @ EncodeError::OutOfRange { frame: 1, kind: "P", code: 31, .. }) => {
+                assert!(e.to_string().contains("as an I frame (intra fallback)"), "{e}")
+            }
+            other => panic!("{other:?}"),
+        }
+        let enc = encode(&seq, &EncoderSettings::default()).unwrap();
+        assert_eq!(enc.stats.forced_intra, vec![1]);
+        assert_eq!(enc.stats.intra_frames, 2);
+        assert!(
+            enc.stats.warnings.iter().any(|w| w.starts_with("frame 1 coded as an I frame")),
+            "{:?}",
+            enc.stats.warnings
+        );
+        let out = decode(&enc.bytes, &DecoderOptions::default());
+        assert_eq!(out.error, None);
+        assert_eq!(out.sequence.frames, enc.reconstruction.frames);
+        assert_eq!(out.sequence.frames[1].get(6), Some(-2 * 1800));
+    }
+
     fn worked_stream() -> Vec<u8> {
         let mut seq = FapSequence::new("worked", 25.0);
         for (n, v) in [(0, 250), (1, 262)] {

@@ -61,6 +61,11 @@ pub struct EncoderSettings {
     /// With [`RangeChoice::Fixed`], widen a FAP's code when a value needs it instead of
     /// refusing the sequence.
     pub auto_widen: bool,
+    /// When a P frame needs a difference that even the widest range code (31) cannot
+    /// carry, code that frame as an I frame instead of refusing the sequence (reported in
+    /// [`super::EncodeStats::forced_intra`] and a warning). Not applied to EPF-controlled
+    /// runs, whose frame types are given.
+    pub intra_fallback: bool,
     /// Mask types.
     pub mask_types: MaskTypeChoice,
     /// Signal gaps in frame numbers with skip_frames (frame k carries the gap to k+1).
@@ -84,6 +89,7 @@ impl Default for EncoderSettings {
             frequency_offset: false,
             ranges: RangeChoice::Fixed(31),
             auto_widen: false,
+            intra_fallback: true,
             mask_types: MaskTypeChoice::Compact,
             skips_from_numbers: true,
             gender: false,

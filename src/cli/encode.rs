@@ -37,6 +37,10 @@ pub struct EncodeArgs {
     /// Widen a range code when a value needs it instead of failing.
     #[arg(long)]
     pub auto_widen: bool,
+    /// Refuse a P-frame difference that even range code 31 cannot carry, instead of coding
+    /// that frame as an I frame.
+    #[arg(long)]
+    pub no_intra_fallback: bool,
     /// Group mask types.
     #[arg(long, value_enum, default_value_t = MaskTypesArg::Compact)]
     pub mask_types: MaskTypesArg,
@@ -112,6 +116,7 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         frame_rate: a.frame_rate,
         ranges,
         auto_widen: a.auto_widen,
+        intra_fallback: !a.no_intra_fallback,
         mask_types: match a.mask_types {
             MaskTypesArg::Compact => MaskTypeChoice::Compact,
             MaskTypesArg::Explicit => MaskTypeChoice::Explicit,
