@@ -154,3 +154,17 @@ fn posed_obj_of_a_mirrored_instance_faces_outwards() {
         assert_eq!(outward(&own, &local), 4, "object {i} of the OBJ");
     }
 }
+
+#[test]
+fn engine_normals_of_a_mirrored_instance_point_outwards() {
+    let dir = tempfile::tempdir().unwrap();
+    let avatar = avatar(dir.path());
+    let mut engine = fba::animate::Engine::new(&avatar).unwrap();
+    let pose = engine.pose(&fba::fap::FapFrame::new(0));
+    for mesh in &pose.meshes {
+        let centre = mesh.positions.iter().copied().sum::<Vec3>() / mesh.positions.len() as f32;
+        for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+            assert!(n.dot(*p - centre) > 0.0, "instance {}: normal {n} at {p} points inwards", mesh.instance);
+        }
+    }
+}
