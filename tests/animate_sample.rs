@@ -1,6 +1,6 @@
 //! The engine's fast path against a straightforward reference evaluation on the sample avatar
 //! (`samples/avatar.wrl`): per vertex, the seed's formula case by case
-//! ([`deform::reference_displacement`], f64) summed over every table, the low-level priority
+//! (`common/seed_formula.rs`, f64) summed over every table, the low-level priority
 //! rule over FAPs 1 / 2, area-weighted normals of the deformed mesh from scratch, and the
 //! Transform hierarchy composed node by node. One engine poses a run of random frames in
 //! sequence (so the incremental paths: dirty vertices, one-ring normals, unchanged world
@@ -8,7 +8,9 @@
 
 use std::path::Path;
 
-use fba::animate::deform::{self, OutOfRange, SignConvention};
+#[path = "common/seed_formula.rs"]
+mod seed_formula;
+
 use fba::animate::{Engine, FapState};
 use fba::face::{vertex_normals, Avatar, TransformDef};
 use fba::fap::tables::{self, Directionality, FapUnit, ANGLE_UNIT_RAD};
@@ -120,17 +122,9 @@ fn reference(avatar: &Avatar, state: &FapState) -> Vec<(Vec<Vec3>, Vec<Vec3>)> {
                 if t.fap_id <= 2 && priority[m.geometry][v as usize] {
                     continue;
                 }
-                let d = &m.displacements[slot * k..(slot + 1) * k];
-                let x = deform::reference_displacement(
-                    &m.interval_borders,
-                    d,
-                    f,
-                    u,
-                    SignConvention::Integral,
-                    OutOfRange::Extend,
-                )
-                .expect("valid table");
-                disp[m.geometry][v as usize] += x.as_dvec3();
+                let d: Vec<DVec3> = m.displacements[slot * k..(slot + 1) * k].iter().map(|v| v.as_dvec3()).collect();
+                let x = seed_formula::displacement(&m.interval_borders, &d, f, u, false, false).expect("valid table");
+                disp[m.geometry][v as usize] += x;
             }
         }
     }

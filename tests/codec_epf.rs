@@ -6,10 +6,10 @@
 use std::fmt::Write as _;
 
 use fba::bitstream::{decode, encode_epf, DecoderOptions, EncodeError, EncoderSettings};
-use fba::fap::epf::parse_epf;
 use fba::fap::file::read_fap_file;
 use fba::fap::tables::GROUP_START;
 use fba::fap::{FapFrame, FapSequence};
+use fba::stream::epf::parse_epf;
 
 mod common;
 use common::{face_vectors, vector_dir as dir};

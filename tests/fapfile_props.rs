@@ -159,7 +159,7 @@ proptest! {
     fn readers_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
         let _ = parse_fap(&bytes, "fuzz");
         let _ = bapfile::parse_bap(&bytes, "fuzz");
-        let _ = fba::fap::epf::parse_epf(&bytes, "fuzz");
+        let _ = fba::stream::epf::parse_epf(&bytes, "fuzz");
     }
 }
 
@@ -227,7 +227,7 @@ proptest! {
         let mut orig = seq.clone();
         orig.frames.truncate(back.frames.len());
         back.frames.truncate(orig.frames.len());
-        let c = fba::fap::compare::compare_faps(&orig, &back);
+        let c = fba::stream::compare::compare_faps(&orig, &back);
         prop_assert!(c.within(1), "{:?}", c.worst(3));
     }
 }

@@ -77,8 +77,11 @@ fn run(path: &Path, data: &[u8]) -> Outcome {
         "wrl" => match fba::vrml::parse(data, name) {
             Err(e) => Some((variant(&format!("{:?}", e.kind)), format!("{}:{}", e.line, e.column), e.to_string())),
             Ok(scene) => match fba::face::load::avatar_from_scene(&scene) {
-                Err(fba::face::load::LoadError::Invalid { node, rule, .. }) => {
-                    Some(("Invalid".into(), format!("node {node}"), rule))
+                // Semantic errors carry the byte offset of the value that breaks the rule;
+                // the message checked is the node path and the rule in full.
+                Err(fba::face::load::LoadError::Invalid { node, rule, offset, .. }) => {
+                    let loc = offset.map(|o| fba::vrml::line_col(data, o)).map(|(l, c)| format!("{l}:{c}"));
+                    Some(("Invalid".into(), loc.unwrap_or_else(|| "-".into()), format!("{node}: {rule}")))
                 }
                 Err(e) => Some((variant(&format!("{e:?}")), "-".into(), e.to_string())),
                 Ok(_) => None,
@@ -91,8 +94,8 @@ fn run(path: &Path, data: &[u8]) -> Outcome {
                 "fap" => fba::fap::file::parse_fap_with(data, name, &opts).map(|_| ()),
                 "bap" => fba::bap::file::parse_bap_with(data, name, &opts).map(|_| ()),
                 _ => {
-                    let eo = fba::fap::epf::EpfOptions { limits, ..Default::default() };
-                    fba::fap::epf::parse_epf_with(data, name, &eo).map(|_| ())
+                    let eo = fba::stream::epf::EpfOptions { limits, ..Default::default() };
+                    fba::stream::epf::parse_epf_with(data, name, &eo).map(|_| ())
                 }
             };
             r.err().map(|e| {

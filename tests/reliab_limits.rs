@@ -247,7 +247,7 @@ fn fap_giant_line(total: usize) {
     assert_eq!(param_limit(&e, "line length in bytes", cap, "--max-param-line"), 2);
     let e = fba::bap::parse_bap(&data, "line.bap").unwrap_err();
     assert_eq!(param_limit(&e, "line length in bytes", cap, "--max-param-line"), 2);
-    let e = fba::fap::epf::parse_epf(&data[11..], "line.epf").unwrap_err();
+    let e = fba::stream::epf::parse_epf(&data[11..], "line.epf").unwrap_err();
     assert_eq!(param_limit(&e, "line length in bytes", cap, "--max-param-line"), 1);
 }
 
@@ -306,8 +306,8 @@ fn bap_1_gb_of_frames_stops_at_the_default_frame_cap() {
 
 fn epf_endless_frames(total: usize, limits: ReadLimits) {
     let data = repeat_to(b"", b"FBM 1\n", total);
-    let opts = fba::fap::epf::EpfOptions { limits, ..Default::default() };
-    let e = fba::fap::epf::parse_epf_with(&data, "frames.epf", &opts).unwrap_err();
+    let opts = fba::stream::epf::EpfOptions { limits, ..Default::default() };
+    let e = fba::stream::epf::parse_epf_with(&data, "frames.epf", &opts).unwrap_err();
     let line = param_limit(&e, "frames", limits.max_frames as u64, "--max-param-frames");
     assert_eq!(line, 1 + limits.max_frames, "{e}");
 }
@@ -334,7 +334,7 @@ fn fap_bap_epf_files_of_1_gb_are_refused_by_size() {
         let e = match name {
             "big.fap" => fba::fap::read_fap_file(&path).unwrap_err(),
             "big.bap" => fba::bap::read_bap_file(&path).unwrap_err(),
-            _ => fba::fap::epf::read_epf_file(&path).unwrap_err(),
+            _ => fba::stream::epf::read_epf_file(&path).unwrap_err(),
         };
         assert!(e.is_limit(), "{e}");
         let s = e.to_string();

@@ -3,6 +3,8 @@
 //! decoded back, PNG folders, compare mode, MP4 through ffmpeg (or the typed error naming
 //! it), one-pose render, glTF and VRML export.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -134,7 +136,7 @@ fn mp4_through_ffmpeg_or_a_clear_error() {
         .args(["--size", "63x47", "-q"])
         .output()
         .unwrap();
-    if fba::render::output::tool_available("ffmpeg") {
+    if common::require_tool(fba::render::output::tool_available("ffmpeg"), "ffmpeg", "apt-get install ffmpeg") {
         assert!(res.status.success(), "{}", String::from_utf8_lossy(&res.stderr));
         let bytes = std::fs::read(&out).unwrap();
         assert!(bytes.len() > 1000 && &bytes[4..8] == b"ftyp", "not an MP4");

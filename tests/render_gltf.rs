@@ -1,6 +1,8 @@
 //! glTF export: structure checks on the GLB, and the Khronos glTF validator (npm package
 //! `gltf-validator`, installed by `npm ci --prefix .ci/node`) run through node when both are
-//! there; otherwise the validator part is skipped with a message.
+//! there; a missing one fails the test unless `FBA_ALLOW_MISSING_TOOLS=1`.
+
+mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -84,13 +86,11 @@ fn rejects_non_increasing_times() {
 
 fn validator_script() -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".ci/node");
-    let ok = Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("SKIPPED: node is not installed (the glTF validator runs under node)");
+    if !common::require_tool(common::runs("node"), "node", "apt-get install nodejs npm") {
         return None;
     }
-    if !dir.join("node_modules/gltf-validator").is_dir() {
-        eprintln!("SKIPPED: gltf-validator is not installed (run `npm ci --prefix .ci/node`)");
+    let installed = dir.join("node_modules/gltf-validator").is_dir();
+    if !common::require_tool(installed, "gltf-validator", "npm ci --prefix .ci/node") {
         return None;
     }
     Some(dir.join("validate-gltf.js"))

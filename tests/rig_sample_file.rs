@@ -47,11 +47,9 @@ fn committed_file_loads_back_with_its_tables() {
 
 #[test]
 fn view3dscene_loads_the_sample() {
-    let Ok(status) = Command::new("tovrmlx3d").arg("--version").output() else {
-        eprintln!("skipped: tovrmlx3d (Debian package view3dscene) is not installed");
+    if !common::require_tool(common::runs("tovrmlx3d"), "tovrmlx3d", "apt-get install view3dscene") {
         return;
-    };
-    assert!(status.status.success());
+    }
     let out = Command::new("tovrmlx3d").arg("samples/avatar.wrl").output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "tovrmlx3d failed: {err}");

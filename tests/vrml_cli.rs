@@ -1,6 +1,8 @@
 //! `fba inspect` and `fba vrml` end to end, and a cross-check of our written files with Castle
 //! Game Engine's `tovrmlx3d` (Debian package `view3dscene`) when it is installed.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -98,8 +100,7 @@ fn counts(text: &[u8]) -> (usize, usize, usize) {
 
 #[test]
 fn tovrmlx3d_reads_the_same_geometry() {
-    if Command::new("tovrmlx3d").arg("--version").output().is_err() {
-        println!("SKIPPED: tovrmlx3d not installed (Debian package view3dscene, listed in .ci/apt-packages)");
+    if !common::require_tool(common::runs("tovrmlx3d"), "tovrmlx3d", "apt-get install view3dscene") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

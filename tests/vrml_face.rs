@@ -96,7 +96,8 @@ fn validation_errors() {
     let cases = [
         ("faceDefMesh FaceDefMesh { faceSceneGraphNode USE S intervalBorders [ 0 10 ] coordIndex [ 0 ] displacements [ ] }", "expected 1 intervals x 1 coordIndex = 1"),
         ("faceDefMesh FaceDefMesh { faceSceneGraphNode USE S intervalBorders [ 10 0 ] coordIndex [ 0 ] displacements [ 0 0 0 ] }", "increase strictly"),
-        ("faceDefMesh FaceDefMesh { faceSceneGraphNode USE S intervalBorders [ 1 10 ] coordIndex [ 0 ] displacements [ 0 0 0 ] }", "exactly one 0"),
+        ("faceDefMesh FaceDefMesh { faceSceneGraphNode USE S intervalBorders [ 1 10 ] coordIndex [ 0 ] displacements [ 0 0 0 ] }", "[1 .. 10] do not span 0"),
+        ("faceDefMesh FaceDefMesh { faceSceneGraphNode USE S intervalBorders [ -10 -1 ] coordIndex [ 0 ] displacements [ 0 0 0 ] }", "[-10 .. -1] do not span 0"),
         ("faceDefMesh FaceDefMesh { faceSceneGraphNode USE S intervalBorders [ 0 10 ] coordIndex [ 3 ] displacements [ 0 0 0 ] }", "coordIndex 3 outside the 3 points"),
         ("faceDefMesh FaceDefMesh { faceSceneGraphNode USE T intervalBorders [ 0 10 ] coordIndex [ 0 ] displacements [ 0 0 0 ] }", "must be a Shape or an IndexedFaceSet"),
         ("faceDefTransform FaceDefTransform { faceSceneGraphNode USE S fieldId 1 }", "must be a Transform"),
@@ -127,7 +128,8 @@ fn load_error_names_the_file() {
     let p = dir.path().join("bad.wrl");
     std::fs::write(&p, "Shape { geometry IndexedFaceSet { coordIndex [ 0 1 2 ] } }").unwrap();
     let e = Avatar::load(&p).unwrap_err().to_string();
-    assert!(e.starts_with(&format!("{}: ", p.display())), "{e}");
+    // file:line:column of the offending value (the coordIndex list), then the node and rule.
+    assert!(e.starts_with(&format!("{}:1:46: IndexedFaceSet of mesh0: coordIndex 0 outside 0..0", p.display())), "{e}");
     let e = Avatar::load(&dir.path().join("missing.wrl")).unwrap_err();
     assert!(matches!(e, LoadError::Io(_)));
 }
@@ -221,4 +223,13 @@ fn dangling_references_are_left_out_when_writing() {
     let t = b.tables.iter().find(|t| t.fap_id == fap).unwrap();
     assert_eq!(t.meshes.len(), meshes);
     assert_eq!(t.transforms.len(), transforms);
+}
+
+#[test]
+fn synthetic_benchmark_file_loads_as_an_avatar() {
+    let text = fba::vrml::synth::ifs_heavy(1);
+    let scene = fba::vrml::parse(&text, "synth").unwrap();
+    let a = fba::face::load::avatar_from_scene(&scene).unwrap();
+    assert_eq!(a.geometries[0].positions.len(), 10_000);
+    assert_eq!(a.geometries[0].triangles.len(), 2 * 99 * 99);
 }

@@ -3,7 +3,7 @@
 // The EPF reader never panics; on success every accessor is safe to call.
 
 pub fn check(data: &[u8]) {
-    let Ok(f) = fba::fap::epf::parse_epf(data, "fuzz") else { return };
+    let Ok(f) = fba::stream::epf::parse_epf(data, "fuzz") else { return };
     let _ = f.check_bap_ranges();
     for fr in &f.frames {
         let _ = fr.fap_mask();

@@ -1,8 +1,13 @@
 //! Fuzz the VRML97 parser, the writer round trip and the avatar loader.
+//! See `fuzz/checks/vrml_parse.rs` for the property checked.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
+mod check {
+    include!("../checks/vrml_parse.rs");
+}
+
 fuzz_target!(|data: &[u8]| {
-    fba::vrml::fuzz_entry(data);
+    check::check(data);
 });

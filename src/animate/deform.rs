@@ -11,8 +11,13 @@
 //!   `u ((F - I_{j+1}) D_j + Σ_{i=j+1}^{k} (I_i - I_{i+1}) D_i)` (the last term ends at 0),
 //! * F in the interval of 0 (seed eq. 10): `u F D_k`.
 //!
-//! The spec requires one border to be exactly 0; the seed also allows 0 inside an interval,
-//! and so does this module. Both readings coincide when 0 is a border.
+//! 0 may be a border or lie inside an interval (the seed: "if FAP or 0 lies on one of the
+//! boundaries, we can choose freely"); the interval holding 0 then contributes only its part
+//! between 0 and its border. A table whose borders do not span 0 is refused
+//! ([`check_interval_borders`]). This is the one implementation of the formula: the engine,
+//! the rig ([`displacements_at`]) and, through the engine's poses, the glTF and VRML
+//! exports all evaluate it here. The tests check it against a separate, case-by-case
+//! transcription of eq. 8-10 (`tests/common/seed_formula.rs`).
 //!
 //! Choices the spec leaves open (§3.1, §8.2), as [`SignConvention`] and [`OutOfRange`]:
 //! the integral form is the default; F outside [I_1, I_n] extends the first / last interval
@@ -25,7 +30,7 @@
 
 use glam::{Vec3, Vec3A};
 
-use crate::face::FaceDefMesh;
+use crate::face::{check_interval_borders, FaceDefMesh};
 
 /// Sign convention of the negative branch of the FaceDefMesh formula (§3.1, uncertain).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -54,15 +59,7 @@ pub enum OutOfRange {
 /// Check a FaceDefMesh against its geometry's vertex count; the message names the rule.
 pub fn validate(mesh: &FaceDefMesh, vertex_count: usize) -> Result<(), String> {
     let b = &mesh.interval_borders;
-    let &[first, .., last] = b.as_slice() else {
-        return Err(format!("intervalBorders needs at least 2 values, has {}", b.len()));
-    };
-    if let Some((x, y)) = b.iter().zip(b.iter().skip(1)).find(|(x, y)| x >= y) {
-        return Err(format!("intervalBorders must be strictly increasing ({x} then {y})"));
-    }
-    if first > 0 || last < 0 {
-        return Err(format!("intervalBorders [{first} .. {last}] do not contain 0"));
-    }
+    check_interval_borders(b)?;
     let k = b.len() - 1;
     let expected = k.checked_mul(mesh.coord_index.len()).ok_or("displacement count overflows")?;
     if mesh.displacements.len() != expected {
@@ -79,64 +76,6 @@ pub fn validate(mesh: &FaceDefMesh, vertex_count: usize) -> Result<(), String> {
         return Err(format!("displacements[{p}] is not finite"));
     }
     Ok(())
-}
-
-/// The seed's formula, case by case, for one vertex: displacement in model units for FAP
-/// value `f`, FAPU size `u`, borders `borders` and the vertex's k slopes `d`. The reference
-/// that [`CompiledMesh`] is tested against; `None` if the inputs break [`validate`]'s rules.
-pub fn reference_displacement(
-    borders: &[i32],
-    d: &[Vec3],
-    f: f64,
-    u: f64,
-    sign: SignConvention,
-    range: OutOfRange,
-) -> Option<Vec3> {
-    let n = borders.len();
-    if n < 2 || d.len() != n - 1 || borders.iter().zip(borders.iter().skip(1)).any(|(a, b)| a >= b) {
-        return None;
-    }
-    let ib: Vec<f64> = borders.iter().map(|&x| f64::from(x)).collect();
-    let (&lo, &hi) = (ib.first()?, ib.last()?);
-    if lo > 0.0 || hi < 0.0 {
-        return None;
-    }
-    let f = match range {
-        OutOfRange::Extend => f,
-        OutOfRange::Clamp => f.clamp(lo, hi),
-    };
-    // Indices below are intervals 0..n-1 and borders 0..n, all in range after the checks
-    // above; a lookup that failed would give `None`.
-    let dv = |j: usize| d.get(j).map(|v| v.as_dvec3());
-    let at = |i: usize| ib.get(i).copied();
-    // Interval of a value: the last j with I_j <= x (capped to k-1), the first for x < I_1.
-    let lower = ib.get(..n - 1)?;
-    let segment = |x: f64| lower.iter().rposition(|&b| b <= x).unwrap_or(0);
-    let k = segment(0.0);
-    let j = segment(f);
-    let integral = if j > k {
-        // eq. 8: from 0 up to I_{k+1}, whole intervals k+1..j-1, then F - I_j on j.
-        let mut s = (at(k + 1)? - 0.0) * dv(k)?;
-        for i in k + 1..j {
-            s += (at(i + 1)? - at(i)?) * dv(i)?;
-        }
-        s + (f - at(j)?) * dv(j)?
-    } else if j < k {
-        // eq. 9: F - I_{j+1} on j, whole intervals j+1..k-1 downwards, then I_k - 0 on k.
-        let mut s = (f - at(j + 1)?) * dv(j)?;
-        for i in j + 1..k {
-            s += (at(i)? - at(i + 1)?) * dv(i)?;
-        }
-        s + (at(k)? - 0.0) * dv(k)?
-    } else {
-        // eq. 10.
-        f * dv(j)?
-    };
-    let signed = match sign {
-        SignConvention::Magnitude if f < 0.0 => -integral,
-        _ => integral,
-    };
-    Some((u * signed).as_vec3())
 }
 
 /// A FaceDefMesh prepared for fast evaluation (module doc).
@@ -183,6 +122,20 @@ impl CompiledMesh {
         }
         if let Some(&last) = mesh.interval_borders.last() {
             borders.push(f64::from(last));
+        }
+        // The magnitude convention mirrors by the sign of F, not by the side an interval lies
+        // on: a table that starts (ends) at 0, extended below (above) it, needs an interval
+        // on the other side of 0 with the mirrored slope. A virtual border 1 unit beyond 0
+        // gives it; the extension continues that interval.
+        if sign == SignConvention::Magnitude && range == OutOfRange::Extend {
+            if borders.first() == Some(&0.0) && !src.is_empty() {
+                borders.insert(0, -1.0);
+                src.insert(0, 0);
+            }
+            if borders.last() == Some(&0.0) && !src.is_empty() {
+                borders.push(1.0);
+                src.push(k0.saturating_sub(1));
+            }
         }
         let k = src.len();
         let zero = borders.iter().position(|&b| b == 0.0).unwrap_or(0);
@@ -285,6 +238,15 @@ impl CompiledMesh {
     }
 }
 
+/// Displacements of a validated FaceDefMesh at FAP value `f`, FAPU size `u`, parallel to its
+/// `coordIndex`, with the default conventions (integral, extend): for code that evaluates a
+/// table once (the rig checks and scales its own tables with it) rather than per frame.
+pub fn displacements_at(mesh: &FaceDefMesh, f: f64, u: f64) -> Vec<Vec3> {
+    let c = CompiledMesh::new(mesh, u, SignConvention::Integral, OutOfRange::Extend);
+    let s = c.segment(f);
+    (0..c.len()).map(|m| c.displacement(s, m)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -307,26 +269,31 @@ mod tests {
         (vec![-1000, 0, 500, 1000], vec![Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.9, 0.0, 0.0), Vec3::new(1.5, 0.0, 4.0)])
     }
 
+    /// The compiled table of a one-vertex mesh evaluated at `f`.
+    fn at(b: &[i32], d: &[Vec3], f: f64, u: f64, sign: SignConvention, range: OutOfRange) -> Vec3 {
+        let c = CompiledMesh::new(&mesh(b.to_vec(), d.to_vec()), u, sign, range);
+        c.displacement(c.segment(f), 0)
+    }
+
     #[test]
     fn hand_computed_cases() {
         let (b, d) = spec_table();
         let u = 0.5;
         // In the zero segment (eq. 10): 300 * 0.9 * u.
-        assert!(close(reference_displacement(&b, &d, 300.0, u, I, E).unwrap(), Vec3::new(135.0, 0.0, 0.0)));
+        assert!(close(at(&b, &d, 300.0, u, I, E), Vec3::new(135.0, 0.0, 0.0)));
         // Above (eq. 8): 500 * 0.9 + 200 * (1.5, 0, 4) = (750, 0, 800), times u.
-        assert!(close(reference_displacement(&b, &d, 700.0, u, I, E).unwrap(), Vec3::new(375.0, 0.0, 400.0)));
+        assert!(close(at(&b, &d, 700.0, u, I, E), Vec3::new(375.0, 0.0, 400.0)));
         // Below (eq. 9): (-400 - 0) * (1,0,0) = (-400, 0, 0), times u: the opposite way.
-        assert!(close(reference_displacement(&b, &d, -400.0, u, I, E).unwrap(), Vec3::new(-200.0, 0.0, 0.0)));
+        assert!(close(at(&b, &d, -400.0, u, I, E), Vec3::new(-200.0, 0.0, 0.0)));
         // The other convention flips the negative side only.
-        assert!(close(reference_displacement(&b, &d, -400.0, u, M, E).unwrap(), Vec3::new(200.0, 0.0, 0.0)));
-        assert!(close(reference_displacement(&b, &d, 700.0, u, M, E).unwrap(), Vec3::new(375.0, 0.0, 400.0)));
+        assert!(close(at(&b, &d, -400.0, u, M, E), Vec3::new(200.0, 0.0, 0.0)));
+        assert!(close(at(&b, &d, 700.0, u, M, E), Vec3::new(375.0, 0.0, 400.0)));
         // Outside: extend the last slope, or clamp at 1000 -> (450 + 750, 0, 2000) u.
-        assert!(close(reference_displacement(&b, &d, 1200.0, 1.0, I, E).unwrap(), Vec3::new(1500.0, 0.0, 2800.0)));
-        assert!(close(reference_displacement(&b, &d, 1200.0, 1.0, I, C).unwrap(), Vec3::new(1200.0, 0.0, 2000.0)));
-        assert!(close(reference_displacement(&b, &d, -1500.0, 1.0, I, C).unwrap(), Vec3::new(-1000.0, 0.0, 0.0)));
-        assert!(close(reference_displacement(&b, &d, -1500.0, 1.0, I, E).unwrap(), Vec3::new(-1500.0, 0.0, 0.0)));
-        // Zero at F = 0, continuous at borders.
-        assert_eq!(reference_displacement(&b, &d, 0.0, u, I, E).unwrap(), Vec3::ZERO);
+        assert!(close(at(&b, &d, 1200.0, 1.0, I, E), Vec3::new(1500.0, 0.0, 2800.0)));
+        assert!(close(at(&b, &d, 1200.0, 1.0, I, C), Vec3::new(1200.0, 0.0, 2000.0)));
+        assert!(close(at(&b, &d, -1500.0, 1.0, I, C), Vec3::new(-1000.0, 0.0, 0.0)));
+        assert!(close(at(&b, &d, -1500.0, 1.0, I, E), Vec3::new(-1500.0, 0.0, 0.0)));
+        assert_eq!(at(&b, &d, 0.0, u, I, E), Vec3::ZERO);
     }
 
     #[test]
@@ -335,51 +302,54 @@ mod tests {
         let b = vec![-600, -200, 0, 100];
         let d = vec![Vec3::new(0.0, 2.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
         // -500: (-500 - -200) * 2 + (-200 - 0) * 1 = -600 - 200 = -800.
-        assert!(close(reference_displacement(&b, &d, -500.0, 1.0, I, E).unwrap(), Vec3::new(0.0, -800.0, 0.0)));
-        assert!(close(reference_displacement(&b, &d, -500.0, 1.0, M, E).unwrap(), Vec3::new(0.0, 800.0, 0.0)));
-        assert!(close(reference_displacement(&b, &d, -100.0, 1.0, I, E).unwrap(), Vec3::new(0.0, -100.0, 0.0)));
+        assert!(close(at(&b, &d, -500.0, 1.0, I, E), Vec3::new(0.0, -800.0, 0.0)));
+        assert!(close(at(&b, &d, -500.0, 1.0, M, E), Vec3::new(0.0, 800.0, 0.0)));
+        assert!(close(at(&b, &d, -100.0, 1.0, I, E), Vec3::new(0.0, -100.0, 0.0)));
     }
 
     #[test]
     fn zero_inside_a_segment_as_the_seed_allows() {
-        // Borders [-100 50 300]: 0 lies inside [-100, 50].
+        // Borders [-100 50 300]: 0 lies inside [-100, 50], which contributes from 0 only.
         let b = vec![-100, 50, 300];
         let d = vec![Vec3::X, Vec3::Y];
-        assert!(close(reference_displacement(&b, &d, 20.0, 1.0, I, E).unwrap(), Vec3::new(20.0, 0.0, 0.0)));
-        assert!(close(reference_displacement(&b, &d, -80.0, 1.0, I, E).unwrap(), Vec3::new(-80.0, 0.0, 0.0)));
-        assert!(close(reference_displacement(&b, &d, 100.0, 1.0, I, E).unwrap(), Vec3::new(50.0, 50.0, 0.0)));
-        for sign in [I, M] {
-            let c = CompiledMesh::new(&mesh(b.clone(), d.clone()), 1.0, sign, E);
-            for f in [-150.0, -80.0, -1.0, 0.0, 20.0, 50.0, 100.0, 400.0] {
-                let want = reference_displacement(&b, &d, f, 1.0, sign, E).unwrap();
-                assert!(close(c.displacement(c.segment(f), 0), want), "{sign:?} {f}");
-            }
-        }
+        assert!(close(at(&b, &d, 20.0, 1.0, I, E), Vec3::new(20.0, 0.0, 0.0)));
+        assert!(close(at(&b, &d, -80.0, 1.0, I, E), Vec3::new(-80.0, 0.0, 0.0)));
+        assert!(close(at(&b, &d, -80.0, 1.0, M, E), Vec3::new(80.0, 0.0, 0.0)));
+        // eq. 8 with k = 0: (50 - 0) X + (100 - 50) Y, not a full (50 - -100) X.
+        assert!(close(at(&b, &d, 100.0, 1.0, I, E), Vec3::new(50.0, 50.0, 0.0)));
+        // Borders all on one side but for 0 inside the last segment: [-300 -100 40].
+        let b = vec![-300, -100, 40];
+        let d = vec![Vec3::Z, Vec3::X];
+        // eq. 9 with k = 1: (-200 - -100) Z + (-100 - 0) X.
+        assert!(close(at(&b, &d, -200.0, 1.0, I, E), Vec3::new(-100.0, 0.0, -100.0)));
+        assert!(close(at(&b, &d, 30.0, 2.0, I, E), Vec3::new(60.0, 0.0, 0.0)));
     }
 
     #[test]
-    fn compiled_matches_reference_everywhere() {
-        let (b, d) = spec_table();
-        for sign in [I, M] {
-            for range in [E, C] {
-                let c = CompiledMesh::new(&mesh(b.clone(), d.clone()), 0.25, sign, range);
-                let mut f = -1500.0;
-                while f <= 1500.0 {
-                    let want = reference_displacement(&b, &d, f, 0.25, sign, range).unwrap();
-                    let got = c.displacement(c.segment(f), 0);
-                    assert!((got - want).abs().max_element() < 1e-3, "{sign:?} {range:?} F={f}: {got} vs {want}");
-                    f += 37.5;
-                }
-            }
-        }
+    fn displacements_at_uses_the_compiled_table() {
+        let m = FaceDefMesh {
+            geometry: 0,
+            interval_borders: vec![-1000, 0, 500, 1000],
+            coord_index: vec![7],
+            displacements: vec![Vec3::X, Vec3::new(0.9, 0.0, 0.0), Vec3::new(1.5, 0.0, 4.0)],
+        };
+        let one = |f: f64| displacements_at(&m, f, 2.0).first().copied().unwrap_or(Vec3::NAN);
+        assert_eq!(one(0.0), Vec3::ZERO);
+        assert!(close(one(250.0), Vec3::new(450.0, 0.0, 0.0)));
+        assert!(close(one(750.0), Vec3::new(900.0 + 750.0, 0.0, 2000.0)));
+        assert!(close(one(-500.0), Vec3::new(-1000.0, 0.0, 0.0)));
+        // Extension beyond the last border keeps the last slope.
+        assert!(close(one(1100.0) - one(1000.0), Vec3::new(300.0, 0.0, 800.0)));
     }
 
     #[test]
     fn validation_names_the_rule() {
         let (b, d) = spec_table();
         assert!(validate(&mesh(b.clone(), d.clone()), 1).is_ok());
-        assert!(validate(&mesh(vec![0, 0, 10], d.clone()), 1).unwrap_err().contains("strictly increasing"));
-        assert!(validate(&mesh(vec![10, 20, 30, 40], d.clone()), 1).unwrap_err().contains("contain 0"));
+        assert!(validate(&mesh(vec![0, 0, 10], d.clone()), 1).unwrap_err().contains("increase strictly"));
+        assert!(validate(&mesh(vec![10, 20, 30, 40], d.clone()), 1).unwrap_err().contains("do not span 0"));
+        assert!(validate(&mesh(vec![-40, -20, -10, -1], d.clone()), 1).unwrap_err().contains("do not span 0"));
+        assert!(validate(&mesh(vec![-40, 20, 30, 40], d.clone()), 1).is_ok());
         assert!(validate(&mesh(b.clone(), d[..2].to_vec()), 1).unwrap_err().contains("expected"));
         assert!(validate(&mesh(b.clone(), d.clone()), 0).unwrap_err().contains("coordIndex[0]"));
         assert!(validate(&mesh(vec![0], vec![]), 1).is_err());
@@ -404,6 +374,5 @@ mod tests {
         assert!(validate(&empty, 0).is_ok());
         let c = CompiledMesh::new(&empty, 1.0, M, E);
         assert_eq!(c.rows(c.segment(700.0)).count(), 0);
-        assert!(reference_displacement(&[0], &[], 1.0, 1.0, I, E).is_none());
     }
 }

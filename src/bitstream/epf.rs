@@ -1,5 +1,5 @@
 //! The EPF front end of the encoder: an encoder parameter file (`.epf`, §8.2, read by
-//! [`crate::fap::epf`]) decides, frame by frame, which FAP/BAP file frame is coded, I or P,
+//! [`crate::stream::epf`]) decides, frame by frame, which FAP/BAP file frame is coded, I or P,
 //! the masks, the quantisers, the range codes and the timing fields.
 //!
 //! Policies (spec quirk register):
@@ -30,9 +30,9 @@ use super::syntax::{FrameRate, TimeCode, Timing};
 use super::Encoded;
 use crate::bap::tables::NUM_BAPS;
 use crate::bap::{BapFrame, BapSequence};
-use crate::fap::epf::{EpfFile, EpfFrame, EpfRanges};
 use crate::fap::tables::{FAPS, NUM_FAPS};
 use crate::fap::FapSequence;
+use crate::stream::epf::{EpfFile, EpfFrame, EpfRanges};
 
 /// Encode the run an EPF describes. `face` / `body` are the FAP and BAP files it refers to
 /// (`FFR` / `BFR`); `settings` supplies what an EPF cannot say (mask-type choice, BQP table,

@@ -7,8 +7,8 @@ use std::process::ExitCode;
 use clap::Args;
 
 use crate::bap::file::read_bap_file;
-use crate::fap::compare::{compare_baps, compare_faps, Comparison};
 use crate::fap::file::read_fap_file;
+use crate::stream::compare::{compare_baps, compare_faps, Comparison};
 
 /// Append a line to the output buffer.
 macro_rules! outln {

@@ -31,15 +31,15 @@ pub fn run_cli(args: DemoArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let report = run(&opts, &mut |done, total| bar.update(done, total))?;
     bar.finish();
     for (i, step) in report.steps.iter().enumerate() {
-        println!("{}. {} ({:.0} ms)", i + 1, step.name, step.millis);
+        sayln!("{}. {} ({:.0} ms)", i + 1, step.name, step.millis);
         for note in &step.notes {
-            println!("   {note}");
+            sayln!("   {note}");
         }
         for f in &step.files {
-            println!("   wrote {} ({})", f.path.display(), human_bytes(f.bytes));
+            sayln!("   wrote {} ({})", f.path.display(), human_bytes(f.bytes));
         }
     }
-    println!("done in {:.1} s; outputs in {}", started.elapsed().as_secs_f64(), opts.out_dir.display());
+    sayln!("done in {:.1} s; outputs in {}", started.elapsed().as_secs_f64(), opts.out_dir.display());
     Ok(ExitCode::SUCCESS)
 }
 

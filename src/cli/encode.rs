@@ -131,7 +131,7 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     };
     let enc = match &a.epf {
         Some(p) => {
-            let epf = crate::fap::epf::read_epf_file(p)?;
+            let epf = crate::stream::epf::read_epf_file(p)?;
             for w in &epf.warnings {
                 eprintln!("fba: warning: {}: {w}", p.display());
             }
@@ -146,7 +146,7 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     crate::io::write_atomic(&a.output, &enc.bytes)?;
     if a.stats {
         let s = &enc.stats;
-        println!(
+        sayln!(
             "{} frames ({} I), {} bytes, {:.1} bits/frame, {} stuffing bits, start codes inserted {:?}, forced I {:?}",
             s.frames,
             s.intra_frames,

@@ -11,7 +11,8 @@ use crate::estimate::{Estimator, EstimatorOptions, Method};
 /// Arguments of `fba eval-landmarks`.
 #[derive(Debug, Args)]
 pub struct EvalLandmarksArgs {
-    /// dlib image-metadata XML (images are read from its folder).
+    /// dlib image-metadata XML (images are read from its folder); one or more.
+    #[arg(required = true)]
     pub xml: Vec<PathBuf>,
     /// Locating method.
     #[arg(long, default_value = "mesh", value_parser = |s: &str| s.parse::<Method>())]
@@ -45,21 +46,21 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         if a.per_face {
             for f in &r.faces {
                 match (f.nme, &f.error) {
-                    (Some(n), _) => println!(
+                    (Some(n), _) => sayln!(
                         "{} #{}: NME {:.4}{}",
                         f.image,
                         f.index,
                         n,
                         if f.detected { "" } else { " (box-seeded)" }
                     ),
-                    (None, Some(e)) => println!("{} #{}: failed: {e}", f.image, f.index),
-                    _ => println!("{} #{}: no shared points", f.image, f.index),
+                    (None, Some(e)) => sayln!("{} #{}: failed: {e}", f.image, f.index),
+                    _ => sayln!("{} #{}: no shared points", f.image, f.index),
                 }
             }
         }
         let ok = r.faces.iter().filter(|f| f.nme.is_some()).count();
         let det = r.faces.iter().filter(|f| f.detected).count();
-        println!(
+        sayln!(
             "{}: method {}, {} faces, {ok} evaluated, {det} detected, mean NME {}, median {}",
             xml.display(),
             r.method,
@@ -71,15 +72,11 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         reports.push(r);
     }
     if a.xml.len() > 1 && !all.is_empty() {
-        println!("overall: {} faces, mean NME {:.4}", all.len(), all.iter().sum::<f32>() / all.len() as f32);
+        sayln!("overall: {} faces, mean NME {:.4}", all.len(), all.iter().sum::<f32>() / all.len() as f32);
     }
     if let Some(r) = reports.first() {
         let pp: Vec<String> = r.per_point.iter().map(|(id, e)| format!("{id} {e:.3}")).collect();
-        println!(
-            "per point ({}): {}",
-            a.xml.first().map(|p| p.display().to_string()).unwrap_or_default(),
-            pp.join(", ")
-        );
+        sayln!("per point ({}): {}", a.xml.first().map(|p| p.display().to_string()).unwrap_or_default(), pp.join(", "));
     }
     if let Some(j) = &a.json {
         let text = serde_json::to_string_pretty(&reports)?;

@@ -147,10 +147,10 @@ pub fn run(args: &InspectArgs) -> Result<(), Box<dyn std::error::Error>> {
     let (avatar, load) = load_file(&args.file)?;
     let r = report(&avatar, &load);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        sayln!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(());
     }
-    println!("{}: {} mesh instance(s)", args.file.display(), r.meshes.len());
+    sayln!("{}: {} mesh instance(s)", args.file.display(), r.meshes.len());
     for m in &r.meshes {
         let b = m
             .bounds
@@ -162,26 +162,26 @@ pub fn run(args: &InspectArgs) -> Result<(), Box<dyn std::error::Error>> {
                 )
             })
             .unwrap_or_else(|| "empty".into());
-        println!("  {:<24} {:>8} vertices {:>8} triangles  {b}", m.name, m.vertices, m.triangles);
+        sayln!("  {:<24} {:>8} vertices {:>8} triangles  {b}", m.name, m.vertices, m.triangles);
     }
     if !r.skipped_shapes.is_empty() {
-        println!("  skipped (not IndexedFaceSet): {}", r.skipped_shapes.join(", "));
+        sayln!("  skipped (not IndexedFaceSet): {}", r.skipped_shapes.join(", "));
     }
-    println!(
+    sayln!(
         "feature points: {} of 84{}",
         r.feature_points.len(),
         if r.feature_points.is_empty() { String::new() } else { format!(" ({})", r.feature_points.join(" ")) }
     );
     match &r.fapu {
         Some(u) => {
-            println!("FAPU: IRISD {:.6} ES {:.6} ENS {:.6} MNS {:.6} MW {:.6}", u.irisd, u.es, u.ens, u.mns, u.mw)
+            sayln!("FAPU: IRISD {:.6} ES {:.6} ENS {:.6} MNS {:.6} MW {:.6}", u.irisd, u.es, u.ens, u.mns, u.mw)
         }
-        None => println!("FAPU: not measurable from the feature points"),
+        None => sayln!("FAPU: not measurable from the feature points"),
     }
-    println!("FaceDefTables: {}", r.faps.len());
+    sayln!("FaceDefTables: {}", r.faps.len());
     for f in &r.faps {
         let sel = f.high_level_select.map(|s| format!(" select {s}")).unwrap_or_default();
-        println!(
+        sayln!(
             "  FAP {:>2} {:<24}{sel} meshes [{}] transforms [{}]",
             f.fap,
             f.name,

@@ -4,6 +4,17 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` for command output: a closed pipe (`fba faps | head`) ends the command
+/// quietly ([`stdout::write_or_exit`]); any other write error is reported and exits with 1.
+macro_rules! sayln {
+    () => {
+        $crate::cli::stdout::write_or_exit("\n")
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::stdout::write_or_exit(&format!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 pub mod compare;
 pub mod decode;
 pub mod deform;
@@ -19,6 +30,7 @@ pub mod limits;
 pub mod play;
 pub mod render;
 pub mod rig;
+pub mod stdout;
 pub mod vrml;
 
 /// MPEG-4 Face and Body Animation toolchain.
@@ -101,7 +113,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
         Command::Faps => {
             for f in crate::fap::FAPS.iter() {
                 let fp = f.feature_point.map(|p| p.to_string()).unwrap_or_else(|| "-".into());
-                println!(
+                sayln!(
                     "{:>2} {:<24} {:<6} grp {:>2} fp {:<5} qp {:>3}",
                     f.number,
                     f.name,

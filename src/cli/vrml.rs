@@ -1,4 +1,5 @@
-//! `fba vrml IN.wrl -o OUT.wrl`: parse and re-write canonically (DEF names kept), atomically.
+//! `fba vrml IN.wrl -o OUT.wrl`: parse and re-write canonically (DEF names kept), atomically;
+//! MPEG-4 face nodes in their standard form (`crate::face::canonical`), each change reported.
 
 use std::path::PathBuf;
 
@@ -25,6 +26,10 @@ pub fn run(args: &VrmlArgs) -> Result<(), Box<dyn std::error::Error>> {
     let defaults = ParseLimits::default();
     let limits = ParseLimits { max_depth: args.max_depth.unwrap_or(defaults.max_depth), ..defaults };
     let scene = crate::vrml::parse_with_limits(&bytes, &args.input.display().to_string(), limits)?;
+    let (scene, changes) = crate::face::canonical::canonical_scene(&scene);
+    for c in &changes {
+        eprintln!("fba: note: {}: {c}", args.input.display());
+    }
     let text = crate::vrml::write(&scene);
     crate::io::write_atomic(&args.output, text.as_bytes())?;
     Ok(())

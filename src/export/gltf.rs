@@ -80,14 +80,7 @@ impl EmbeddedImage {
     }
 }
 
-/// One animation frame: its time in seconds and the pose.
-#[derive(Clone, Debug)]
-pub struct TimedPose {
-    /// Seconds from the start.
-    pub time: f32,
-    /// Pose (same instances as the neutral pose).
-    pub pose: Pose,
-}
+pub use crate::face::TimedPose;
 
 /// Set `key` of a JSON object to `value` (every value this module sets keys on is built as an
 /// object by `json!({...})`).

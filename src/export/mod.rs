@@ -7,8 +7,8 @@ pub mod vrml_anim;
 use glam::Vec3;
 
 use crate::face::Pose;
+use crate::face::TimedPose;
 use crate::io::IoError;
-use gltf::TimedPose;
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]

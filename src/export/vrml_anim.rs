@@ -17,8 +17,9 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::gltf::{select_keyframes, TimedPose};
+use super::gltf::select_keyframes;
 use super::{check_times, joint_frames, moving_meshes, ExportError};
+use crate::face::TimedPose;
 use crate::face::{Avatar, Material, Pose};
 use crate::vrml::{FieldValue, Node, NodeRef, Route, Scene, Statement};
 

@@ -49,11 +49,17 @@ pub enum LoadError {
     /// The file is not valid VRML.
     #[error(transparent)]
     Parse(#[from] VrmlError),
-    /// The VRML is valid but a node breaks a rule (the node is named by DEF name or path).
-    #[error("{file}{node}: {rule}")]
+    /// The VRML is valid but a node breaks a rule: where (`file:line:column` of the value
+    /// that breaks it when the text is known, else its byte offset), the node (DEF name or
+    /// path) and the rule.
+    #[error("{}{node}: {rule}", place(file, *offset, *line_col))]
     Invalid {
-        /// File name with ": " (empty when loading from a tree).
+        /// File name (empty when loading from a tree).
         file: String,
+        /// Byte offset of the offending value (or of its node) in the parsed text.
+        offset: Option<usize>,
+        /// 1-based line and column of `offset`, when the text was at hand.
+        line_col: Option<(usize, usize)>,
         /// Which node.
         node: String,
         /// The rule broken.
@@ -61,8 +67,47 @@ pub enum LoadError {
     },
 }
 
-fn invalid(node: impl Into<String>, rule: impl Into<String>) -> LoadError {
-    LoadError::Invalid { file: String::new(), node: node.into(), rule: rule.into() }
+/// `file:line:column: `, `file: byte N: `, `byte N: ` or `file: `, as much as is known.
+fn place(file: &str, offset: Option<usize>, line_col: Option<(usize, usize)>) -> String {
+    match (file.is_empty(), offset, line_col) {
+        (false, _, Some((l, c))) => format!("{file}:{l}:{c}: "),
+        (true, _, Some((l, c))) => format!("{l}:{c}: "),
+        (false, Some(o), None) => format!("{file}: byte {o}: "),
+        (true, Some(o), None) => format!("byte {o}: "),
+        (false, None, None) => format!("{file}: "),
+        (true, None, None) => String::new(),
+    }
+}
+
+/// A rule broken by the value at byte `offset` (see [`offset_of`]).
+fn invalid(offset: Option<usize>, node: impl Into<String>, rule: impl Into<String>) -> LoadError {
+    LoadError::Invalid { file: String::new(), offset, line_col: None, node: node.into(), rule: rule.into() }
+}
+
+/// Where field `field` of `n` starts (its value), else where `n` starts.
+fn offset_of(n: &Node, field: &str) -> Option<usize> {
+    n.fields.iter().find(|f| f.name == field).and_then(|f| f.offset).or(n.offset)
+}
+
+/// Where `field` of `n` starts, trying alias spellings in order.
+fn offset_of_any(n: &Node, fields: &[&str]) -> Option<usize> {
+    fields.iter().find_map(|f| n.fields.iter().find(|x| x.name == *f).and_then(|x| x.offset)).or(n.offset)
+}
+
+impl LoadError {
+    /// Name the file and turn the byte offset into line:column with the parsed `text`.
+    pub fn in_file(self, name: &str, text: &[u8]) -> LoadError {
+        match self {
+            LoadError::Invalid { offset, node, rule, .. } => LoadError::Invalid {
+                file: name.to_string(),
+                offset,
+                line_col: offset.map(|o| crate::vrml::line_col(text, o)),
+                node,
+                rule,
+            },
+            e => e,
+        }
+    }
 }
 
 /// What the loader skipped (for `fba inspect`).
@@ -89,10 +134,7 @@ pub fn load_file(path: &Path) -> Result<(Avatar, LoadReport), LoadError> {
     let bytes = crate::io::read_file(path)?;
     let name = path.display().to_string();
     let scene = crate::vrml::parse(&bytes, &name)?;
-    avatar_from_scene_with_report(&scene).map_err(|e| match e {
-        LoadError::Invalid { node, rule, .. } => LoadError::Invalid { file: format!("{name}: "), node, rule },
-        e => e,
-    })
+    avatar_from_scene_with_report(&scene).map_err(|e| e.in_file(&name, &bytes))
 }
 
 /// Build the typed avatar from a parsed scene.
@@ -199,7 +241,11 @@ fn get_rotation(n: &Node, name: &str) -> Quat {
 impl Loader {
     fn walk(&mut self, node: &NodeRef, parent: Option<TransformId>, depth: usize) -> Result<(), LoadError> {
         if depth > MAX_WALK_DEPTH {
-            return Err(invalid(name_of(node), format!("limit reached: scene nesting deeper than {MAX_WALK_DEPTH}")));
+            return Err(invalid(
+                node.offset,
+                name_of(node),
+                format!("limit reached: scene nesting deeper than {MAX_WALK_DEPTH}"),
+            ));
         }
         let n = node.effective();
         match n.type_name.as_str() {
@@ -300,17 +346,22 @@ impl Loader {
     }
 
     /// FaceDefMesh / FaceDefTransform target -> geometry (FQ-4: Shape or IndexedFaceSet).
-    fn mesh_target(&mut self, target: &NodeRef, what: &str) -> Result<GeometryId, LoadError> {
+    fn mesh_target(&mut self, target: &NodeRef, at: Option<usize>, what: &str) -> Result<GeometryId, LoadError> {
         let t = target.effective();
         match t.type_name.as_str() {
             "Shape" => self.shape_geometry(target)?.ok_or_else(|| {
-                invalid(what, format!("faceSceneGraphNode {} is a Shape without an IndexedFaceSet", name_of(target)))
+                invalid(
+                    at,
+                    what,
+                    format!("faceSceneGraphNode {} is a Shape without an IndexedFaceSet", name_of(target)),
+                )
             }),
             "IndexedFaceSet" => {
                 let name = target.def.clone().or_else(|| t.def.clone());
                 self.ifs_geometry(target, name, Material::default())
             }
             other => Err(invalid(
+                at,
                 what,
                 format!("faceSceneGraphNode must be a Shape or an IndexedFaceSet (FQ-4), found {other}"),
             )),
@@ -364,6 +415,7 @@ impl Loader {
         let t = node.effective();
         if t.type_name != "FaceDefTables" {
             return Err(invalid(
+                node.offset,
                 format!("FDP.faceDefTables[{k}]"),
                 format!("expected FaceDefTables, found {}", t.type_name),
             ));
@@ -373,12 +425,14 @@ impl Loader {
         let fap_id = u8::try_from(fap_id)
             .ok()
             .filter(|f| (1..=68).contains(f))
-            .ok_or_else(|| invalid(&what, "fapID must be 1..=68 (§1.3)"))?;
+            .ok_or_else(|| invalid(offset_of(t, "fapID"), &what, "fapID must be 1..=68 (§1.3)"))?;
         let hls = get_i32(t, "highLevelSelect", 1);
-        let high_level_select = u8::try_from(hls)
-            .ok()
-            .filter(|h| *h <= 64)
-            .ok_or_else(|| invalid(&what, format!("highLevelSelect {hls} outside 0..=64 (§1.3)")))?;
+        let high_level_select = u8::try_from(hls).ok().filter(|h| *h <= 64).ok_or_else(|| {
+            invalid(offset_of(t, "highLevelSelect"), &what, format!("highLevelSelect {hls} outside 0..=64 (§1.3)"))
+        })?;
+        // Only FAPs 1 and 2 select with it; a low-level table's value has no meaning and is
+        // kept as the field's default, so reading and writing agree (the writer omits it).
+        let high_level_select = if fap_id <= 2 { high_level_select } else { 1 };
         let mut meshes = Vec::new();
         for (m, mesh) in get_nodes(t, "faceDefMesh").iter().enumerate() {
             meshes.push(self.def_mesh(mesh, &format!("{what} faceDefMesh[{m}]"))?);
@@ -393,12 +447,14 @@ impl Loader {
     fn def_mesh(&mut self, node: &NodeRef, what: &str) -> Result<FaceDefMesh, LoadError> {
         let m = node.effective();
         if m.type_name != "FaceDefMesh" {
-            return Err(invalid(what, format!("expected FaceDefMesh, found {}", m.type_name)));
+            return Err(invalid(m.offset, what, format!("expected FaceDefMesh, found {}", m.type_name)));
         }
-        let target = get_node(m, &["faceSceneGraphNode"]).ok_or_else(|| invalid(what, "faceSceneGraphNode is NULL"))?;
-        let geometry = self.mesh_target(target, what)?;
+        let target_at = offset_of(m, "faceSceneGraphNode");
+        let target = get_node(m, &["faceSceneGraphNode"])
+            .ok_or_else(|| invalid(target_at, what, "faceSceneGraphNode is NULL"))?;
+        let geometry = self.mesh_target(target, target_at, what)?;
         let interval_borders = get_ints(m, "intervalBorders").to_vec();
-        validate_borders(&interval_borders).map_err(|r| invalid(what, r))?;
+        validate_borders(&interval_borders).map_err(|r| invalid(offset_of(m, "intervalBorders"), what, r))?;
         let n_vertices = self.geometries.get(geometry).map(|g| g.positions.len()).unwrap_or(0);
         let mut coord_index = Vec::new();
         for &c in get_ints(m, "coordIndex") {
@@ -406,6 +462,7 @@ impl Loader {
                 Some(c) => coord_index.push(c),
                 None => {
                     return Err(invalid(
+                        offset_of(m, "coordIndex"),
                         what,
                         format!("coordIndex {c} outside the {n_vertices} points of {}", name_of(target)),
                     ))
@@ -420,6 +477,7 @@ impl Loader {
         let want = k.saturating_mul(coord_index.len());
         if displacements.len() != want {
             return Err(invalid(
+                offset_of(m, "displacements"),
                 what,
                 format!(
                     "displacements has {} vectors, expected {k} intervals x {} coordIndex = {want} (§1.4)",
@@ -434,17 +492,24 @@ impl Loader {
     fn def_transform(&mut self, node: &NodeRef, what: &str) -> Result<FaceDefTransform, LoadError> {
         let t = node.effective();
         if t.type_name != "FaceDefTransform" {
-            return Err(invalid(what, format!("expected FaceDefTransform, found {}", t.type_name)));
+            return Err(invalid(t.offset, what, format!("expected FaceDefTransform, found {}", t.type_name)));
         }
-        let target = get_node(t, &["faceSceneGraphNode"]).ok_or_else(|| invalid(what, "faceSceneGraphNode is NULL"))?;
+        let target_at = offset_of(t, "faceSceneGraphNode");
+        let target = get_node(t, &["faceSceneGraphNode"])
+            .ok_or_else(|| invalid(target_at, what, "faceSceneGraphNode is NULL"))?;
         if target.effective().type_name != "Transform" {
             return Err(invalid(
+                target_at,
                 what,
                 format!("faceSceneGraphNode must be a Transform, found {}", target.effective().type_name),
             ));
         }
         let transform = *self.transform_of.get(&ptr(target)).ok_or_else(|| {
-            invalid(what, format!("Transform {} is not part of the rendered face scene graph", name_of(target)))
+            invalid(
+                target_at,
+                what,
+                format!("Transform {} is not part of the rendered face scene graph", name_of(target)),
+            )
         })?;
         let def = match get_i32(t, "fieldId", 1) {
             1 => {
@@ -454,32 +519,28 @@ impl Loader {
                 };
                 let axis = Vec3::new(r[0], r[1], r[2]);
                 if axis.length_squared() <= f32::EPSILON {
-                    return Err(invalid(what, "rotationDef has a zero axis"));
+                    return Err(invalid(offset_of(t, "rotationDef"), what, "rotationDef has a zero axis"));
                 }
                 TransformDef::Rotation { axis: axis.normalize(), angle_factor: r[3] }
             }
             2 => TransformDef::Scale(get_vec3(t, "scaleDef", Vec3::ONE)),
             3 => TransformDef::Translation(get_vec3(t, "translationDef", Vec3::ZERO)),
             other => {
-                return Err(invalid(what, format!("fieldId {other}: 1 rotation, 2 scale, 3 translation (§1.5)")));
+                return Err(invalid(
+                    offset_of(t, "fieldId"),
+                    what,
+                    format!("fieldId {other}: 1 rotation, 2 scale, 3 translation (§1.5)"),
+                ));
             }
         };
         Ok(FaceDefTransform { transform, def })
     }
 }
 
-/// intervalBorders: at least two, strictly increasing, exactly one 0 (§1.4).
+/// intervalBorders: at least two, strictly increasing, 0 within their span (§1.4; the rule
+/// is [`super::model::check_interval_borders`]).
 pub fn validate_borders(b: &[i32]) -> Result<(), String> {
-    if b.len() < 2 {
-        return Err(format!("intervalBorders needs at least 2 values, has {}", b.len()));
-    }
-    if let Some((a, c)) = b.iter().zip(b.iter().skip(1)).find(|(a, c)| a >= c) {
-        return Err(format!("intervalBorders must increase strictly ({a} then {c})"));
-    }
-    if !b.contains(&0) {
-        return Err("intervalBorders must contain exactly one 0".into());
-    }
-    Ok(())
+    super::model::check_interval_borders(b)
 }
 
 fn appearance(app: Option<&NodeRef>) -> Material {
@@ -540,6 +601,7 @@ fn indexed_face_set(
     let tex_index = if tex_index.is_empty() { coord_index } else { tex_index };
     if uvs.is_some() && tex_index.len() != coord_index.len() {
         return Err(invalid(
+            offset_of(n, "texCoordIndex"),
             &what,
             format!("texCoordIndex has {} entries, coordIndex {}", tex_index.len(), coord_index.len()),
         ));
@@ -551,7 +613,7 @@ fn indexed_face_set(
         u32::try_from(i)
             .ok()
             .filter(|&v| (v as usize) < len)
-            .ok_or_else(|| invalid(&what, format!("{list} {i} outside 0..{len}")))
+            .ok_or_else(|| invalid(offset_of(n, list), &what, format!("{list} {i} outside 0..{len}")))
     };
     let mut triangles = Vec::new();
     let mut corner_uvs: Vec<[Vec2; 3]> = Vec::new();
@@ -583,7 +645,11 @@ fn indexed_face_set(
             let t = if ccw { [t0, t1, t2] } else { [t0, t2, t1] };
             let vertex = |k: usize| {
                 idx.get(k).copied().ok_or_else(|| {
-                    invalid(&what, format!("triangulation corner {k} outside a polygon of {} corners", idx.len()))
+                    invalid(
+                        offset_of(n, "coordIndex"),
+                        &what,
+                        format!("triangulation corner {k} outside a polygon of {} corners", idx.len()),
+                    )
                 })
             };
             triangles.push([vertex(t[0])?, vertex(t[1])?, vertex(t[2])?]);
@@ -591,10 +657,13 @@ fn indexed_face_set(
                 let mut c = [Vec2::ZERO; 3];
                 for (slot, &corner) in c.iter_mut().zip(t.iter()) {
                     let ti = *tex_index.get(start + corner).unwrap_or(&-1);
-                    *slot = *usize::try_from(ti)
-                        .ok()
-                        .and_then(|i| uv.get(i))
-                        .ok_or_else(|| invalid(&what, format!("texCoordIndex {ti} outside 0..{}", uv.len())))?;
+                    *slot = *usize::try_from(ti).ok().and_then(|i| uv.get(i)).ok_or_else(|| {
+                        invalid(
+                            offset_of_any(n, &["texCoordIndex", "coordIndex"]),
+                            &what,
+                            format!("texCoordIndex {ti} outside 0..{}", uv.len()),
+                        )
+                    })?;
                 }
                 corner_uvs.push(c);
             }
@@ -694,6 +763,7 @@ fn fdp_points(fdp: &Node) -> Result<Option<Vec<Option<Vec3>>>, LoadError> {
     };
     if pts.len() > NUM_FEATURE_POINTS {
         return Err(invalid(
+            offset_of(c.effective(), "point"),
             "FDP.featurePointsCoord",
             format!("{} points; the MPEG-4 feature point list has {NUM_FEATURE_POINTS} (§4.1)", pts.len()),
         ));
@@ -705,6 +775,7 @@ fn fdp_points(fdp: &Node) -> Result<Option<Vec<Option<Vec3>>>, LoadError> {
         };
         if n != pts.len() {
             return Err(invalid(
+                offset_of(tc.effective(), "point"),
                 format!("FDP.{name}"),
                 format!("{n} texture coordinates for {} feature points (one per point, §1.2)", pts.len()),
             ));
@@ -721,7 +792,7 @@ fn fdp_points(fdp: &Node) -> Result<Option<Vec<Option<Vec3>>>, LoadError> {
 
 fn fit_table(n: &Node) -> Result<FitTable, LoadError> {
     if n.type_name != "FIT" {
-        return Err(invalid("Face.fit", format!("expected FIT, found {}", n.type_name)));
+        return Err(invalid(n.offset, "Face.fit", format!("expected FIT, found {}", n.type_name)));
     }
     let ints = |names: &[&str]| -> Vec<i32> {
         match n.get_any(names) {
@@ -737,7 +808,7 @@ fn fit_table(n: &Node) -> Result<FitTable, LoadError> {
     };
     let faps = ints(&["FAPs"]);
     if let Some(bad) = faps.iter().find(|&&f| !(-1..=68).contains(&f)) {
-        return Err(invalid("FIT.FAPs", format!("{bad} outside -1..=68 (§1.6)")));
+        return Err(invalid(offset_of(n, "FAPs"), "FIT.FAPs", format!("{bad} outside -1..=68 (§1.6)")));
     }
     Ok(FitTable {
         faps,
@@ -755,14 +826,18 @@ fn fit_table(n: &Node) -> Result<FitTable, LoadError> {
 /// FAP, Viseme and Expression nodes: type and range checks (§1.7-1.9).
 fn check_fap_node(n: &Node) -> Result<(), LoadError> {
     if n.type_name != "FAP" {
-        return Err(invalid("Face.fap", format!("expected FAP, found {}", n.type_name)));
+        return Err(invalid(n.offset, "Face.fap", format!("expected FAP, found {}", n.type_name)));
     }
     let range = |node: &Node, field: &str, max: i32| -> Result<(), LoadError> {
         let v = get_i32(node, field, 0);
         if (0..=max).contains(&v) {
             Ok(())
         } else {
-            Err(invalid(format!("{}.{field}", node.type_name), format!("{v} outside 0..={max}")))
+            Err(invalid(
+                offset_of(node, field),
+                format!("{}.{field}", node.type_name),
+                format!("{v} outside 0..={max}"),
+            ))
         }
     };
     if let Some(v) = get_node(n, &["viseme"]) {

@@ -147,12 +147,32 @@ pub enum TransformDef {
 pub struct FaceDefMesh {
     /// Geometry deformed.
     pub geometry: GeometryId,
-    /// Strictly increasing borders, exactly one of them 0, in FAP units.
+    /// Strictly increasing borders in FAP units whose span holds 0, on a border or inside an
+    /// interval (the seed's eq. 8-10; [`check_interval_borders`]).
     pub interval_borders: Vec<i32>,
     /// Vertex indices into the geometry's positions.
     pub coord_index: Vec<u32>,
     /// Vertex-major: for coord_index[v], intervals 0..k-1 at `v * k + j`.
     pub displacements: Vec<Vec3>,
+}
+
+/// The rule for `intervalBorders` (vrml-face-nodes.md §1.4, the seed's §4.G): at least two
+/// borders, strictly increasing, and 0 within their span, as a border or inside an interval.
+/// Outside that span the seed's formula is undefined, so such a table is refused. The
+/// message names the rule broken.
+pub fn check_interval_borders(b: &[i32]) -> Result<(), String> {
+    let &[first, .., last] = b else {
+        return Err(format!("intervalBorders needs at least 2 values, has {}", b.len()));
+    };
+    if let Some((x, y)) = b.iter().zip(b.iter().skip(1)).find(|(x, y)| x >= y) {
+        return Err(format!("intervalBorders must increase strictly ({x} then {y})"));
+    }
+    if first > 0 || last < 0 {
+        return Err(format!(
+            "intervalBorders [{first} .. {last}] do not span 0 (the seed's eq. 8-10 need 0 on a border or inside an interval)"
+        ));
+    }
+    Ok(())
 }
 
 /// FaceDefTransform: one Transform field driven by the FAP.
@@ -169,7 +189,8 @@ pub struct FaceDefTransform {
 pub struct FaceDefTable {
     /// FAP 1..=68.
     pub fap_id: u8,
-    /// Viseme or expression number when fap_id is 1 or 2.
+    /// Viseme or expression number when fap_id is 1 or 2; 1 (the field's default, not
+    /// written) for a low-level table.
     pub high_level_select: u8,
     /// Mesh deformations.
     pub meshes: Vec<FaceDefMesh>,

@@ -42,3 +42,13 @@ pub fn vertex_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
     }
     acc.into_iter().map(|n| n.try_normalize().unwrap_or(Vec3::Z)).collect()
 }
+
+/// One animation frame: its time in seconds and the pose (what the player renders and the
+/// exporters bake; it lives here, below both).
+#[derive(Clone, Debug)]
+pub struct TimedPose {
+    /// Seconds from the start.
+    pub time: f32,
+    /// Pose (same instances as the neutral pose).
+    pub pose: Pose,
+}

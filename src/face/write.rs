@@ -268,9 +268,12 @@ impl Builder<'_> {
     }
 
     fn table(&mut self, t: &super::model::FaceDefTable) -> NodeRef {
-        let mut n = Node::new("FaceDefTables")
-            .with("fapID", FieldValue::SFInt32(i32::from(t.fap_id)))
-            .with("highLevelSelect", FieldValue::SFInt32(i32::from(t.high_level_select)));
+        let mut n = Node::new("FaceDefTables").with("fapID", FieldValue::SFInt32(i32::from(t.fap_id)));
+        // highLevelSelect (range 1..64) only selects a viseme or expression of FAP 1 / 2; a
+        // low-level table leaves it at its default, which a quantised BIFS encoder keeps.
+        if t.fap_id <= 2 {
+            n.set("highLevelSelect", FieldValue::SFInt32(i32::from(t.high_level_select)));
+        }
         let meshes: Vec<NodeRef> = t
             .meshes
             .iter()

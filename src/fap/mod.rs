@@ -1,8 +1,6 @@
 //! The FAP model: the standard's tables, FAPU, frames and sequences, and the ASCII
 //! `.fap` / `.epf` files.
 
-pub mod compare;
-pub mod epf;
 pub mod fapu;
 pub mod file;
 pub mod frame;

@@ -11,7 +11,7 @@ use super::raster::{RenderOptions, Renderer};
 use super::texture::Texture;
 use super::RenderError;
 use crate::animate::{AnimateError, Engine, Interpolation};
-use crate::export::gltf::TimedPose;
+use crate::face::TimedPose;
 use crate::face::{Avatar, Pose};
 use crate::fap::{FapFrame, FapSequence};
 

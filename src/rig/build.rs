@@ -53,40 +53,11 @@ pub fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
 }
 
 /// Displacements of a FaceDefMesh at FAP value `f` with unit size `u`, parallel to
-/// `coord_index` (the §3.1 integral of the slopes; beyond the outer borders the outer
-/// intervals are extended).
+/// `coord_index`: the engine's own evaluation of the seed's eq. 8-10
+/// ([`crate::animate::deform::displacements_at`]), so the rig scales its tables by the
+/// motion the player will show.
 pub fn eval_mesh(mesh: &FaceDefMesh, f: f32, u: f32) -> Vec<Vec3> {
-    let b = &mesh.interval_borders;
-    let k = b.len().saturating_sub(1);
-    let Some(zero) = b.iter().position(|&x| x == 0) else { return vec![Vec3::ZERO; mesh.coord_index.len()] };
-    // Weight of each interval's slope at f.
-    let mut weights = vec![0f32; k];
-    for (j, (w, (&lo, &hi))) in weights.iter_mut().zip(b.iter().zip(b.iter().skip(1))).enumerate() {
-        let (lo, hi) = (lo as f32, hi as f32);
-        if j >= zero {
-            let lo_clip = lo;
-            let hi_clip = if j + 1 == k { f.max(lo) } else { hi };
-            if f > lo_clip {
-                *w = f.min(hi_clip) - lo_clip;
-            }
-        } else {
-            let lo_clip = if j == 0 { f.min(hi) } else { lo };
-            if f < hi {
-                *w = f.max(lo_clip) - hi;
-            }
-        }
-    }
-    (0..mesh.coord_index.len())
-        .map(|v| {
-            let mut d = Vec3::ZERO;
-            for (j, w) in weights.iter().enumerate() {
-                if *w != 0.0 {
-                    d += *w * mesh.displacements.get(v * k + j).copied().unwrap_or(Vec3::ZERO);
-                }
-            }
-            d * u
-        })
-        .collect()
+    crate::animate::deform::displacements_at(mesh, f64::from(f), f64::from(u))
 }
 
 /// A motion sampled at the borders, for one mesh: (vertex, displacement at each border).
@@ -890,7 +861,7 @@ pub fn rig(geometries: Vec<Geometry>, file: &PointsFile) -> Result<RigOutput, Ri
                 low.insert(n, b.meshes.clone());
                 tables.push(FaceDefTable {
                     fap_id: n,
-                    high_level_select: 0,
+                    high_level_select: 1,
                     meshes: b.meshes,
                     transforms: b.transforms,
                 });
@@ -990,20 +961,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn eval_mesh_integrates_slopes_on_both_sides() {
+    fn eval_mesh_evaluates_zero_inside_a_segment() {
+        // 0 inside [-100, 50]: the segment contributes from 0 only (seed eq. 8).
         let m = FaceDefMesh {
             geometry: 0,
-            interval_borders: vec![-1000, 0, 500, 1000],
+            interval_borders: vec![-100, 50, 300],
             coord_index: vec![7],
-            displacements: vec![Vec3::X, Vec3::new(0.9, 0.0, 0.0), Vec3::new(1.5, 0.0, 4.0)],
+            displacements: vec![Vec3::X, Vec3::Y],
         };
         let at = |f: f32| eval_mesh(&m, f, 2.0)[0];
         assert_eq!(at(0.0), Vec3::ZERO);
-        assert!((at(250.0) - Vec3::new(450.0, 0.0, 0.0)).length() < 1e-3);
-        assert!((at(750.0) - Vec3::new(900.0 + 750.0, 0.0, 2000.0)).length() < 1e-3);
-        assert!((at(-500.0) - Vec3::new(-1000.0, 0.0, 0.0)).length() < 1e-3);
-        // Extension beyond the last border keeps the last slope.
-        assert!((at(1100.0) - at(1000.0) - Vec3::new(300.0, 0.0, 800.0)).length() < 1e-2);
+        assert!((at(100.0) - Vec3::new(100.0, 100.0, 0.0)).length() < 1e-3);
+        assert!((at(-80.0) - Vec3::new(-160.0, 0.0, 0.0)).length() < 1e-3);
     }
 
     #[test]

@@ -23,7 +23,7 @@ pub mod tree;
 pub mod values;
 pub mod writer;
 
-pub use error::{ErrorKind, VrmlError};
+pub use error::{line_col, ErrorKind, VrmlError};
 pub use limits::ParseLimits;
 pub use tree::{
     Access, ExternProtoDecl, Field, FieldType, FieldValue, InterfaceDecl, Node, NodeRef, ProtoDecl, Route, Scene,
@@ -45,23 +45,4 @@ pub fn parse_with_limits(text: &[u8], source_name: &str, limits: ParseLimits) ->
 /// Write a scene as canonical VRML97 text.
 pub fn write(scene: &Scene) -> String {
     writer::write(scene)
-}
-
-/// The fuzz target's body (shared with `tests/fuzz_replay_vrml_parse.rs`): parse with small
-/// limits; on success the canonical text must parse back to the same tree, and loading the
-/// avatar must not panic. Panics on a round-trip mismatch (that is the bug a fuzzer reports).
-pub fn fuzz_entry(data: &[u8]) {
-    let limits = ParseLimits { max_depth: 64, max_nodes: 100_000, max_values: 1_000_000, max_total_values: 4_000_000 };
-    let Ok(scene) = parse_with_limits(data, "fuzz", limits) else { return };
-    let text = write(&scene);
-    #[allow(clippy::panic)]
-    match parse_with_limits(
-        text.as_bytes(),
-        "fuzz-rewritten",
-        ParseLimits { max_depth: 64, max_nodes: 1_000_000, max_values: 1_000_000, max_total_values: 1 << 26 },
-    ) {
-        Ok(again) => assert!(again == scene, "write/parse round trip changed the tree"),
-        Err(e) => panic!("rewritten text does not parse: {e}"),
-    }
-    let _ = crate::face::load::avatar_from_scene(&scene);
 }

@@ -86,6 +86,11 @@ impl<'s> Parser<'s> {
         }
     }
 
+    /// Byte offset of the remaining input `at` (a suffix of the source).
+    fn offset_of(&self, at: &[u8]) -> usize {
+        self.src.len().saturating_sub(at.len())
+    }
+
     /// Turn a scanner failure into a located error.
     pub fn error(&self, fail: Fail<'_>) -> VrmlError {
         let offset = self.src.len().saturating_sub(fail.at.len());
@@ -232,6 +237,7 @@ impl<'s> Parser<'s> {
         let res = self.fields(i, type_name, def);
         self.depth -= 1;
         let (r, mut node) = res?;
+        node.offset = Some(self.offset_of(start));
         // Expand PROTO instances outside PROTO bodies; inside a body the expansion happens when
         // the enclosing PROTO is itself instantiated (its IS values are known only then).
         if let (Some(p), true) = (&node.proto, self.proto_ifaces.is_empty()) {
@@ -297,7 +303,8 @@ impl<'s> Parser<'s> {
             let r = ws(r);
             if let Some(r2) = keyword(r, "IS") {
                 let (r3, target) = self.is_target(ws(r2))?;
-                node.fields.push(Field { name: name.to_string(), value: FieldValue::Is(target) });
+                let offset = Some(self.offset_of(r));
+                node.fields.push(Field { name: name.to_string(), value: FieldValue::Is(target), offset });
                 i = ws(r3);
                 continue;
             }
@@ -312,11 +319,12 @@ impl<'s> Parser<'s> {
                 (None, None) => None,
             }
             .or_else(|| node.interface.iter().find(|d| d.name == name).map(|d| d.field_type));
+            let offset = Some(self.offset_of(r));
             let (r, value) = match ty {
                 Some(t) => self.typed_value(r, t)?,
                 None => self.untyped_value(r)?,
             };
-            node.fields.push(Field { name: name.to_string(), value });
+            node.fields.push(Field { name: name.to_string(), value, offset });
             i = ws(r);
         }
     }

@@ -73,10 +73,10 @@ impl Copier<'_, '_, '_> {
                 FieldValue::Is(target) => {
                     // Events (no value) simply vanish from the copy.
                     if let Some(v) = self.env.get(target.as_str()) {
-                        fields.push(Field { name: f.name.clone(), value: v.clone() });
+                        fields.push(Field { name: f.name.clone(), value: v.clone(), offset: f.offset });
                     }
                 }
-                v => fields.push(Field { name: f.name.clone(), value: self.value(v, depth)? }),
+                v => fields.push(Field { name: f.name.clone(), value: self.value(v, depth)?, offset: f.offset }),
             }
         }
         let mut interface = Vec::with_capacity(n.interface.len());
@@ -96,6 +96,7 @@ impl Copier<'_, '_, '_> {
             statements: n.statements.clone(),
             expansion: None,
             proto: n.proto.clone(),
+            offset: n.offset,
         };
         if let Some(p) = &n.proto {
             copy.expansion = expand(p, &copy.fields, self.budget, depth + 1)?;

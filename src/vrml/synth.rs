@@ -42,15 +42,3 @@ pub fn ifs_heavy(min_bytes: usize) -> Vec<u8> {
     }
     out.into_bytes()
 }
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn synthetic_file_parses() {
-        let text = super::ifs_heavy(1);
-        let scene = crate::vrml::parse(&text, "synth").unwrap();
-        let a = crate::face::load::avatar_from_scene(&scene).unwrap();
-        assert_eq!(a.geometries[0].positions.len(), 10_000);
-        assert_eq!(a.geometries[0].triangles.len(), 2 * 99 * 99);
-    }
-}

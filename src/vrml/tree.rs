@@ -281,12 +281,29 @@ impl FieldValue {
 }
 
 /// `name value` inside a node body.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Field {
     /// Field name as written.
     pub name: String,
     /// Its value.
     pub value: FieldValue,
+    /// Byte offset of the value in the parsed text (`None` for a built field): semantic
+    /// errors found later point at it (line:column is computed only then). Not part of
+    /// equality.
+    pub offset: Option<usize>,
+}
+
+impl Field {
+    /// A field without a source position.
+    pub fn new(name: impl Into<String>, value: FieldValue) -> Field {
+        Field { name: name.into(), value, offset: None }
+    }
+}
+
+impl PartialEq for Field {
+    fn eq(&self, other: &Field) -> bool {
+        self.name == other.name && self.value == other.value
+    }
 }
 
 /// An interface declaration of a PROTO, EXTERNPROTO or Script node.
@@ -344,6 +361,9 @@ pub struct Node {
     pub expansion: Option<NodeRef>,
     /// For a PROTO instance: its declaration (not part of equality; the scene holds it).
     pub proto: Option<Arc<ProtoDecl>>,
+    /// Byte offset of the node's type name in the parsed text (`None` for a built node);
+    /// not part of equality.
+    pub offset: Option<usize>,
 }
 
 impl PartialEq for Node {
@@ -392,7 +412,7 @@ impl Node {
         let name = name.into();
         match self.fields.iter_mut().find(|f| f.name == name) {
             Some(f) => f.value = value,
-            None => self.fields.push(Field { name, value }),
+            None => self.fields.push(Field { name, value, offset: None }),
         }
     }
 

@@ -79,3 +79,23 @@ pub fn corpus_files(target: &str) -> Vec<PathBuf> {
     out.sort();
     out
 }
+
+/// Whether a test may use an external tool the README promises (`.ci/run` installs it). A
+/// missing tool fails the test, so a broken install step cannot pass CI as "skipped";
+/// `FBA_ALLOW_MISSING_TOOLS=1` turns that into a skip with a message, for machines that do
+/// not have the tool (CI never sets it).
+pub fn require_tool(present: bool, tool: &str, install: &str) -> bool {
+    if present {
+        return true;
+    }
+    if std::env::var_os("FBA_ALLOW_MISSING_TOOLS").is_some_and(|v| v == "1") {
+        eprintln!("SKIPPED: {tool} is not installed ({install}); FBA_ALLOW_MISSING_TOOLS=1");
+        return false;
+    }
+    panic!("{tool} is not installed: {install} (`.ci/run` does it); set FBA_ALLOW_MISSING_TOOLS=1 to skip on a machine without it")
+}
+
+/// Whether `program --version` runs.
+pub fn runs(program: &str) -> bool {
+    std::process::Command::new(program).arg("--version").output().is_ok_and(|o| o.status.success())
+}

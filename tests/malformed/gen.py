@@ -131,6 +131,62 @@ W("fap-bad-value", "Face { fap FAP { open_jaw x } }\n", "Syntax", "x }", "'x'")
 W("fap-int-overflow", "Face { fap FAP { open_jaw 3000000000 } }\n", "Value", "3000000000", "32")
 W("fdt-bad-field", "FaceDefTables { fapID one }\n", "Syntax", "one", "one")
 W("fdm-bad-intervals", "FaceDefMesh { intervalBorders [ 1 2 x ] }\n", "Syntax", "x ]", "'x'")
+# Semantic errors, found after parsing by the face loader: each names line:column of the value
+# that breaks the rule (the @token below), the node path and the rule.
+SHAPE = "DEF S Shape { geometry IndexedFaceSet { coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] } coordIndex [ 0 1 2 ] } }\n"
+
+
+def FACE(tables="", extra_fdp="", extra_face="", scene=SHAPE + "DEF T Transform { }"):
+    return ("Face { fdp FDP {\n" + extra_fdp + " faceSceneGraph [\n" + scene + " ]\n faceDefTables [\n"
+            + tables + "\n ] }\n" + extra_face + "}\n")
+
+
+def FDM(borders="[ 0 10 ]", index="[ 0 ]", disp="[ 0 1 0 ]", target="USE S"):
+    return ("FaceDefTables { fapID 3 faceDefMesh FaceDefMesh { faceSceneGraphNode " + target
+            + " intervalBorders " + borders + " coordIndex " + index + " displacements " + disp + " } }")
+
+
+T0 = "FaceDefTables[0] (fapID 3) faceDefMesh[0]: "
+W("sem-borders-no-zero", FACE(FDM(borders="[ 1 10 ]")), "Invalid", "[ 1 10 ]",
+  T0 + "intervalBorders [1 .. 10] do not span 0 (the seed's eq. 8-10 need 0 on a border or inside an interval)")
+W("sem-borders-negative", FACE(FDM(borders="[ -30 -10 ]")), "Invalid", "[ -30 -10 ]",
+  T0 + "intervalBorders [-30 .. -10] do not span 0")
+W("sem-borders-not-increasing", FACE(FDM(borders="[ 0 5 5 ]", disp="[ 0 1 0, 0 1 0 ]")), "Invalid", "[ 0 5 5 ]",
+  T0 + "intervalBorders must increase strictly (5 then 5)")
+W("sem-borders-one", FACE(FDM(borders="[ 0 ]", disp="[ ]")), "Invalid", "[ 0 ]",
+  T0 + "intervalBorders needs at least 2 values, has 1")
+W("sem-displacement-count", FACE(FDM(borders="[ -5 20 40 ]", disp="[ 0 1 0 ]")), "Invalid", "[ 0 1 0 ]",
+  T0 + "displacements has 1 vectors, expected 2 intervals x 1 coordIndex = 2 (§1.4)")
+W("sem-coordindex-range", FACE(FDM(index="[ 7 ]")), "Invalid", "[ 7 ]",
+  T0 + "coordIndex 7 outside the 3 points of S")
+W("sem-mesh-target-transform", FACE(FDM(target="USE T")), "Invalid", "USE T",
+  T0 + "faceSceneGraphNode must be a Shape or an IndexedFaceSet (FQ-4), found Transform")
+W("sem-mesh-target-null", FACE(FDM(target="NULL")), "Invalid", "NULL",
+  T0 + "faceSceneGraphNode is NULL")
+W("sem-transform-target-shape",
+  FACE("FaceDefTables { fapID 48 faceDefTransform FaceDefTransform { faceSceneGraphNode USE S fieldId 1 } }"),
+  "Invalid", "USE S fieldId", "FaceDefTables[0] (fapID 48) faceDefTransform[0]: faceSceneGraphNode must be a Transform, found Shape")
+W("sem-transform-fieldid",
+  FACE("FaceDefTables { fapID 48 faceDefTransform FaceDefTransform { faceSceneGraphNode USE T fieldId 7 } }"),
+  "Invalid", "7 }", "FaceDefTables[0] (fapID 48) faceDefTransform[0]: fieldId 7: 1 rotation, 2 scale, 3 translation (§1.5)")
+W("sem-transform-zero-axis",
+  FACE("FaceDefTables { fapID 48 faceDefTransform FaceDefTransform { faceSceneGraphNode USE T rotationDef 0 0 0 1 } }"),
+  "Invalid", "0 0 0 1", "FaceDefTables[0] (fapID 48) faceDefTransform[0]: rotationDef has a zero axis")
+W("sem-fapid-range", FACE("FaceDefTables { fapID 99 }"), "Invalid", "99",
+  "FaceDefTables[0] (fapID 99): fapID must be 1..=68 (§1.3)")
+W("sem-highlevelselect-range", FACE("FaceDefTables { fapID 1 highLevelSelect 65 }"), "Invalid", "65",
+  "FaceDefTables[0] (fapID 1): highLevelSelect 65 outside 0..=64 (§1.3)")
+W("sem-table-wrong-node", FACE("Group { }"), "Invalid", "Group", "FDP.faceDefTables[0]: expected FaceDefTables, found Group")
+W("sem-fit-faps-range", FACE(extra_face="fit FIT { FAPs [ 3 99 ] }\n"), "Invalid", "[ 3 99 ]",
+  "FIT.FAPs: 99 outside -1..=68 (§1.6)")
+W("sem-viseme-range", FACE(extra_face="fap FAP { viseme Viseme { viseme_select1 40 } }\n"), "Invalid", "40",
+  "Viseme.viseme_select1: 40 outside 0..=31")
+W("sem-ifs-index-range",
+  FACE(scene="Shape { geometry IndexedFaceSet { coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] } coordIndex [ 0 1 5 ] } }"),
+  "Invalid", "[ 0 1 5 ]", "coordIndex 5 outside 0..3")
+W("sem-fdp-texcoord-count",
+  FACE(extra_fdp="featurePointsCoord Coordinate { point [ 0 0 0, 1 1 1 ] } textureCoord TextureCoordinate { point [ 0 0 ] }\n"),
+  "Invalid", "[ 0 0 ] }", "FDP.textureCoord: 1 texture coordinates for 2 feature points (one per point, §1.2)")
 W("viseme-string", 'Viseme { viseme_select1 "a" }\n', "Syntax", '"a"', '"a"')
 W("string-unquoted", "WorldInfo { title abc }\n", "Syntax", "abc", "abc")
 W("mfstring-unclosed", 'WorldInfo { info [ "a" "b" }\n', "Syntax", "}", "'}'")

@@ -26,12 +26,12 @@
 
 use std::path::Path;
 
-use super::frame::{FapFrame, FapSequence};
-use super::tables::{GROUP_START, NUM_FAPS, NUM_FAP_GROUPS};
-use super::text::{self, Ctx, LineStream, ReadOptions, Token, Warnings};
-pub use super::text::{ParamFileError, ReadLimits, SyntaxError, Warning};
 use crate::bap::frame::{BapFrame, BapSequence};
 use crate::bap::tables::{BAP_GROUPS, BAP_PRED_SCALE, NUM_BAPS, NUM_BAP_GROUPS};
+use crate::fap::frame::{FapFrame, FapSequence};
+use crate::fap::tables::{GROUP_START, NUM_FAPS, NUM_FAP_GROUPS};
+use crate::fap::text::{self, Ctx, LineStream, ReadOptions, Token, Warnings};
+pub use crate::fap::text::{ParamFileError, ReadLimits, SyntaxError, Warning};
 
 /// Error type of the EPF reader.
 pub type EpfError = ParamFileError;

@@ -6,10 +6,10 @@
 //! mismatch. FAP 1 and FAP 2 are compared field by field (selects, blend/intensities, flags as
 //! 0/1); their difference is the largest field difference.
 
-use super::frame::{FapFrame, FapSequence};
-use super::tables::NUM_FAPS;
 use crate::bap::frame::BapSequence;
 use crate::bap::tables::NUM_BAPS;
+use crate::fap::frame::{FapFrame, FapSequence};
+use crate::fap::tables::NUM_FAPS;
 
 /// Statistics of one parameter.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
