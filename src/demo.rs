@@ -168,7 +168,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
         return Err(DemoError::NoFrame { photo, reason });
     };
     crate::io::write_atomic(&out("astronaut_points.json"), points_report.to_json().as_bytes())?;
-    write_fap_file(&out("astronaut.fap"), &estimated)?;
+    write_fap_file(out("astronaut.fap"), &estimated)?;
     let mut notes = vec![format!(
         "{} feature points located, {} FAPs estimated (neutral face: canonical fit, no neutral photo)",
         points_report.frames.first().map(|f| f.points.len()).unwrap_or(0),
@@ -185,7 +185,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     // 2. Intermediate expressions: neutral -> expression -> neutral.
     let t = Instant::now();
     let animation = expression_animation(&expression, opts);
-    write_fap_file(&out("expression.fap"), &animation)?;
+    write_fap_file(out("expression.fap"), &animation)?;
     report.steps.push(step(
         "interpolate intermediate expressions (neutral -> expression -> neutral)",
         vec![format!("{} frames at {} fps", animation.frames.len(), opts.fps)],
@@ -211,7 +211,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     }
     let mut decoded_seq = decoded.sequence;
     decoded_seq.name = "expression (decoded)".into();
-    write_fap_file(&out("expression_decoded.fap"), &decoded_seq)?;
+    write_fap_file(out("expression_decoded.fap"), &decoded_seq)?;
     let seconds = animation.frames.len() as f64 / opts.fps;
     let max_err = max_abs_error(&animation, &decoded_seq);
     report.steps.push(step(
@@ -276,7 +276,7 @@ pub fn expression_animation(expression: &FapFrame, opts: &DemoOptions) -> FapSeq
     let ramp = opts.ramp_frames.max(1);
     let mut weights = Vec::new();
     weights.extend((0..ramp).map(|i| f64::from(i) / f64::from(ramp)));
-    weights.extend(std::iter::repeat(1.0).take(opts.hold_frames as usize + 1));
+    weights.extend(std::iter::repeat_n(1.0, opts.hold_frames as usize + 1));
     weights.extend((0..ramp).rev().map(|i| f64::from(i) / f64::from(ramp)));
     let mut seq = FapSequence::new("fba demo: neutral -> astronaut -> neutral", opts.fps);
     for (n, w) in weights.into_iter().enumerate() {

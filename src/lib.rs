@@ -9,6 +9,9 @@
 // No panics on any input: no unwrap/expect, and no indexing or slicing that can go out of
 // bounds (each exception is an `allow` with its bound written beside it).
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing))]
+// `!(x >= 0.0)` is how this code rejects NaN along with the out-of-range values; the lint's
+// `partial_cmp` spelling says the same less plainly.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod animate;
 pub mod bap;

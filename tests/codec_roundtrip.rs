@@ -1,6 +1,7 @@
 //! Properties of the codec over generated sequences: decode(encode(x)) is the encoder's
 //! reconstruction, the reconstruction is within half a step of the input, and the fast and
 //! the linear model produce the same bytes.
+#![allow(clippy::needless_range_loop, clippy::type_complexity)] // index loops mirror the spec tables
 
 use fba::bitstream::{
     decode, encode, encode_with, model::LinearModel, DecoderOptions, EncoderSettings, HazardPolicy, MaskTypeChoice,

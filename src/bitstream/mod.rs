@@ -189,7 +189,7 @@ mod tests {
     #[test]
     fn wrong_marker_bits_warn_by_default_and_fail_in_strict_mode() {
         let mut bytes = worked_stream();
-        bytes[56 / 8] ^= 0x80 >> (56 % 8); // group 1 marker bit
+        bytes[56 / 8] ^= 0x80; // group 1 marker bit: bit 56, the first of byte 7
         let lenient = decode(&bytes, &DecoderOptions::default());
         assert_eq!(lenient.error, None);
         assert_eq!(lenient.warnings.len(), 1);

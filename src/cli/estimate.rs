@@ -15,6 +15,9 @@ use crate::estimate::register::Registration;
 use crate::estimate::sequence::{self, LocatedPhoto, SequenceOptions};
 use crate::estimate::{inputs, EstimateError, Estimator, EstimatorOptions, Method, PointsFile};
 
+/// A frame's name and its located photo, or why it could not be located.
+type LocatedFrame = (String, Result<LocatedPhoto, EstimateError>);
+
 /// Arguments of `fba estimate`.
 #[derive(Debug, Args)]
 pub struct EstimateArgs {
@@ -139,8 +142,7 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     }
 
     // Neutral and frames: from a points file, or located.
-    let (neutral, frames): (Option<LocatedPhoto>, Vec<(String, Result<LocatedPhoto, EstimateError>)>) = match &a.points
-    {
+    let (neutral, frames): (Option<LocatedPhoto>, Vec<LocatedFrame>) = match &a.points {
         Some(pf) => {
             let f = PointsFile::read(pf)?;
             let neutral = match (&a.neutral, f.neutral) {

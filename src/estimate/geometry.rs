@@ -265,15 +265,19 @@ fn largest_eigenvector4(mut a: [[f64; 4]; 4]) -> Option<[f64; 4]> {
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
-                for k in 0..4 {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
+                for row in a.iter_mut() {
+                    let (akp, akq) = (row[p], row[q]);
+                    row[p] = c * akp - s * akq;
+                    row[q] = s * akp + c * akq;
                 }
-                for k in 0..4 {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
+                // Rows p < q of `a`, side by side.
+                let (upper, lower) = a.split_at_mut(q);
+                if let (Some(rp), Some(rq)) = (upper.get_mut(p), lower.first_mut()) {
+                    for (x, y) in rp.iter_mut().zip(rq.iter_mut()) {
+                        let (apk, aqk) = (*x, *y);
+                        *x = c * apk - s * aqk;
+                        *y = s * apk + c * aqk;
+                    }
                 }
                 for row in v.iter_mut() {
                     let (vkp, vkq) = (row[p], row[q]);

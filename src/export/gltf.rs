@@ -513,7 +513,7 @@ mod tests {
     #[test]
     fn keyframes_are_exact_for_piecewise_linear_motion() {
         // One vertex moving linearly 0..10 then back: keys at 0, 10, 20 suffice.
-        let frames: Vec<Vec<Vec3>> = (0..21).map(|i| vec![Vec3::X * (10 - (i as i32 - 10).abs()) as f32]).collect();
+        let frames: Vec<Vec<Vec3>> = (0..21).map(|i| vec![Vec3::X * (10 - (i - 10i32).abs()) as f32]).collect();
         assert_eq!(select_keyframes(&frames, 1e-4, 8), vec![0, 10, 20]);
         // A cap is respected.
         let wiggle: Vec<Vec<Vec3>> = (0..100).map(|i| vec![Vec3::Y * ((i as f32) * 0.7).sin()]).collect();

@@ -122,7 +122,7 @@ impl FapFrame {
 
     /// Whether FAP n's group has fap_mask_type 2 ("interpolate unmasked").
     pub fn group_interpolates(&self, group: u8) -> bool {
-        group >= 1 && group <= 10 && self.interpolate_groups & (1 << (group - 1)) != 0
+        (1..=10).contains(&group) && self.interpolate_groups & (1 << (group - 1)) != 0
     }
 }
 

@@ -1456,7 +1456,7 @@ mod tests {
         let mut b = Buffers::default();
         b.reset(20, 10);
         b.rasterize([2 * SUB, 15 * SUB, 4 * SUB], [SUB, 3 * SUB, 9 * SUB], [0.5; 3], 0);
-        assert!(b.ids.iter().any(|&i| i == 0));
+        assert!(b.ids.contains(&0));
         b.reset(20, 10);
         assert!(b.ids.iter().all(|&i| i == EMPTY));
         assert!(b.depth.iter().all(|&d| d == f32::INFINITY));

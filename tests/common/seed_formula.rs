@@ -11,6 +11,8 @@ use glam::DVec3;
 /// the result is times `u`) of a vertex with slopes `d` on borders `b` at FAP value `f`.
 /// `magnitude` selects the alternative sign of the negative branch. `None` when the table
 /// is not one the seed's formula defines (fewer than 2 borders, not increasing, 0 outside).
+// The sums run over i as the equations write them.
+#[allow(clippy::needless_range_loop)]
 pub fn displacement(b: &[i32], d: &[DVec3], f: f64, u: f64, magnitude: bool, clamp: bool) -> Option<DVec3> {
     let n = b.len();
     if n < 2 || d.len() != n - 1 {
