@@ -1,9 +1,13 @@
 //! Replays every file of `fuzz/corpus/bap_parse/` through the fuzz target's entry point
-//! (`fba::bap::file::check_round_trip`), so CI catches regressions without nightly.
+//! (`fuzz/checks/bap_parse.rs`), so CI catches regressions without nightly.
 //! Seed files with a `.bap` extension must parse, except those named `err_*`, which must
 //! be rejected; files without the extension (found by the fuzzer) only must not panic.
 
 use std::path::Path;
+
+mod check {
+    include!("../fuzz/checks/bap_parse.rs");
+}
 
 #[test]
 fn replay_corpus() {
@@ -15,7 +19,7 @@ fn replay_corpus() {
             continue;
         }
         let data = std::fs::read(&path).unwrap();
-        fba::bap::file::check_round_trip(&data);
+        check::check(&data);
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         if name.ends_with(".bap") {
             let ok = fba::bap::file::parse_bap(&data, &name).is_ok();

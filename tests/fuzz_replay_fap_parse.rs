@@ -1,9 +1,13 @@
 //! Replays every file of `fuzz/corpus/fap_parse/` through the fuzz target's entry point
-//! (`fba::fap::file::check_round_trip`), so CI catches regressions without nightly.
+//! (`fuzz/checks/fap_parse.rs`), so CI catches regressions without nightly.
 //! Seed files with a `.fap` extension must parse, except those named `err_*`, which must
 //! be rejected; files without the extension (found by the fuzzer) only must not panic.
 
 use std::path::Path;
+
+mod check {
+    include!("../fuzz/checks/fap_parse.rs");
+}
 
 #[test]
 fn replay_corpus() {
@@ -15,7 +19,7 @@ fn replay_corpus() {
             continue;
         }
         let data = std::fs::read(&path).unwrap();
-        fba::fap::file::check_round_trip(&data);
+        check::check(&data);
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         if name.ends_with(".fap") {
             let ok = fba::fap::file::parse_fap(&data, &name).is_ok();

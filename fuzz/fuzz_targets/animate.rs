@@ -1,6 +1,10 @@
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
+mod check {
+    include!("../checks/animate.rs");
+}
+
 fuzz_target!(|data: &[u8]| {
-    let _ = fba::animate::fuzzing::fit_and_deform(data);
+    let _ = check::check(data);
 });

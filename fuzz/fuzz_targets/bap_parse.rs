@@ -3,6 +3,10 @@
 
 use libfuzzer_sys::fuzz_target;
 
+mod check {
+    include!("../checks/bap_parse.rs");
+}
+
 fuzz_target!(|data: &[u8]| {
-    fba::bap::file::check_round_trip(data);
+    check::check(data);
 });

@@ -22,7 +22,6 @@ pub mod engine;
 pub mod fit;
 pub mod fixture;
 #[doc(hidden)]
-pub mod fuzzing;
 pub mod highlevel;
 pub mod normals;
 pub mod state;

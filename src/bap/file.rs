@@ -203,18 +203,6 @@ pub fn write_bap_file(path: impl AsRef<Path>, seq: &BapSequence) -> Result<(), B
     Ok(())
 }
 
-/// Fuzzing and corpus-replay entry point: parse `data`; if it is accepted, write it back and
-/// check that the result parses to the same frames. Panics only when that invariant breaks.
-pub fn check_round_trip(data: &[u8]) {
-    if let Ok(f) = parse_bap(data, "fuzz") {
-        let text = write_bap(&f.sequence);
-        match parse_bap(text.as_bytes(), "rewritten") {
-            Ok(again) => assert!(again.sequence.frames == f.sequence.frames, "frames changed by write + read"),
-            Err(e) => panic!("re-reading the writer's output failed: {e}"),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -345,23 +345,6 @@ pub fn write_fap_file_with(path: impl AsRef<Path>, seq: &FapSequence, opts: &Wri
     Ok(())
 }
 
-/// Fuzzing and corpus-replay entry point: parse `data`; if it is accepted, write it back in
-/// its own dialect (float rate kept) and check that the result parses to the same frames.
-/// Panics only when that invariant breaks (a reader/writer bug).
-pub fn check_round_trip(data: &[u8]) {
-    if let Ok(f) = parse_fap(data, "fuzz") {
-        let opts = WriteOptions { dialect: f.dialect, integer_rate: false };
-        let text = write_fap_with(&f.sequence, &opts);
-        match parse_fap(text.as_bytes(), "rewritten") {
-            Ok(again) => {
-                assert!(again.sequence.frames == f.sequence.frames, "frames changed by write + read");
-                assert!(again.sequence.frame_rate == f.sequence.frame_rate, "frame rate changed by write + read");
-            }
-            Err(e) => panic!("re-reading the writer's output failed: {e}"),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

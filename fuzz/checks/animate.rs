@@ -1,16 +1,16 @@
-//! Entry point shared by the `animate` fuzz target and its stable replay test: bytes become a
-//! FIT node, a one-mesh avatar with a FaceDefMesh and a FaceDefTransform, and a frame; the
-//! engine must reject or pose them without panicking.
-
+// Shared by `fuzz_targets/animate.rs` and `tests/fuzz_replay_animate.rs` (via `include!`).
+//
+// Bytes become a FIT node, a one-mesh avatar with a FaceDefMesh and a FaceDefTransform, and a
+// frame; the engine must reject or pose them without panicking. Only the public API is used.
 use glam::Vec3;
 
-use crate::face::{
+use fba::face::{
     Avatar, FaceDefMesh, FaceDefTable, FaceDefTransform, FitTable, Geometry, Material, MeshInstance, TransformDef,
     TransformNode,
 };
-use crate::fap::{FapFrame, Fapu, NUM_FAPS};
+use fba::fap::{FapFrame, Fapu, NUM_FAPS};
 
-use super::{Engine, Options};
+use fba::animate::{Engine, Options};
 
 struct Bytes<'a>(&'a [u8]);
 
@@ -40,7 +40,7 @@ impl Bytes<'_> {
 }
 
 /// Build and pose whatever `data` describes. Returns whether the engine accepted it.
-pub fn fit_and_deform(data: &[u8]) -> bool {
+pub fn check(data: &[u8]) -> bool {
     let mut b = Bytes(data);
     let fit = FitTable {
         faps: b.list(|b| b.small()),
@@ -89,7 +89,7 @@ pub fn fit_and_deform(data: &[u8]) -> bool {
         fapu: Some(Fapu { irisd: 0.01, es: 0.06, ens: 0.05, mns: 0.03, mw: 0.05, au: 1e-5 }),
     };
     let options = Options {
-        sign: if b.u8() % 2 == 0 { super::SignConvention::Integral } else { super::SignConvention::Magnitude },
+        sign: if b.u8() % 2 == 0 { fba::animate::SignConvention::Integral } else { fba::animate::SignConvention::Magnitude },
         ..Options::default()
     };
     let Ok(mut engine) = Engine::with_options(&avatar, options) else { return false };
