@@ -107,10 +107,21 @@ impl AtomicFile {
 
     /// Flush, sync and rename over the destination.
     pub fn commit(mut self) -> Result<(), IoError> {
+        self.sync()?;
+        self.rename()
+    }
+
+    /// Flush and sync the temporary file (the writer is closed).
+    fn sync(&mut self) -> Result<(), IoError> {
         if let Some(w) = self.writer.take() {
             let file = w.into_inner().map_err(|e| IoError::new(&self.temp, "cannot write", e.into_error()))?;
             file.sync_all().map_err(|e| IoError::new(&self.temp, "cannot sync", e))?;
         }
+        Ok(())
+    }
+
+    /// Rename the synced temporary file over the destination.
+    fn rename(mut self) -> Result<(), IoError> {
         fs::rename(&self.temp, &self.dest).map_err(|e| IoError::new(&self.dest, "cannot replace", e))?;
         self.temp = PathBuf::new();
         Ok(())
@@ -142,6 +153,43 @@ impl Drop for AtomicFile {
     }
 }
 
+/// The outputs of one command, written together ("both or neither"): each is written and
+/// synced to its temporary file first, and only when all of them are does [`OutputSet::commit`]
+/// rename them into place. An error before that (a full disk, a folder that does not exist)
+/// leaves every destination as it was. Dropped without `commit`, it removes its temporaries.
+#[derive(Default)]
+pub struct OutputSet {
+    staged: Vec<AtomicFile>,
+}
+
+impl OutputSet {
+    /// An empty set.
+    pub fn new() -> OutputSet {
+        OutputSet::default()
+    }
+
+    /// Write `bytes` for `dest` to its temporary file. Two outputs to one file are refused.
+    pub fn add(&mut self, dest: &Path, bytes: &[u8]) -> Result<(), IoError> {
+        if self.staged.iter().any(|f| f.dest == dest) {
+            let e = io::Error::other("two outputs of the command go to this one file");
+            return Err(IoError::new(dest, "cannot write", e));
+        }
+        let mut f = AtomicFile::create(dest)?;
+        f.write_all(bytes).map_err(|e| IoError::new(dest, "cannot write", e))?;
+        f.sync()?;
+        self.staged.push(f);
+        Ok(())
+    }
+
+    /// Rename every staged output into place.
+    pub fn commit(self) -> Result<(), IoError> {
+        for f in self.staged {
+            f.rename()?;
+        }
+        Ok(())
+    }
+}
+
 /// Write `bytes` to `dest` atomically.
 pub fn write_atomic(dest: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let mut f = AtomicFile::create(dest)?;
@@ -164,6 +212,32 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn output_set_writes_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+        fs::write(&a, "old a").unwrap();
+        // The second output cannot be created: the first stays as it was, no temp is left.
+        let mut set = OutputSet::new();
+        set.add(&a, b"new a").unwrap();
+        assert!(set.add(&dir.path().join("missing/b.txt"), b"b").is_err());
+        drop(set);
+        assert_eq!(fs::read_to_string(&a).unwrap(), "old a");
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "temporaries removed");
+        // One file named twice is refused.
+        let mut set = OutputSet::new();
+        set.add(&a, b"x").unwrap();
+        assert!(set.add(&a, b"y").unwrap_err().to_string().contains("two outputs"));
+        drop(set);
+        // Both succeed: both written.
+        let mut set = OutputSet::new();
+        set.add(&a, b"new a").unwrap();
+        set.add(&b, b"new b").unwrap();
+        set.commit().unwrap();
+        assert_eq!(fs::read_to_string(&a).unwrap(), "new a");
+        assert_eq!(fs::read_to_string(&b).unwrap(), "new b");
+    }
 
     #[test]
     fn commit_replaces_and_failure_keeps_old() {

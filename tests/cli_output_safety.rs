@@ -283,3 +283,26 @@ fn killed_play_leaves_the_existing_output_untouched() {
         assert!(!temp.exists(), "stale temporary file of the killed run kept");
     }
 }
+
+/// A command with two outputs writes both or neither: `fba decode -o OUT.fap --bap B.bap`
+/// whose BAP output cannot be created leaves the existing FAP output untouched.
+#[test]
+fn decode_writes_both_outputs_or_neither() {
+    let stream = std::fs::read(root().join("tests/vectors/fba/anger_q1_ip0.fba")).unwrap();
+    let b = Bench::new("out.fap", &[("in.fba", &stream)]);
+    let missing = b.path("no/such/folder/out.bap");
+    b.check(
+        "decode with --bap",
+        Some(&["decode", "{in.fba}", "-o", "{out}"]),
+        &[
+            &["decode", "{in.fba}", "-o", "{out}", "--bap", &missing],
+            &["decode", "{in.fba}", "-o", "{out}", "--bap", "{out}"],
+        ],
+    );
+    // Both writable: both written.
+    let bap = b.path("out.bap");
+    let (ok, after, err) = b.run(&["decode", "{in.fba}", "-o", "{out}", "--bap", &bap]);
+    assert!(ok, "{err}");
+    assert_ne!(after, PRECIOUS);
+    assert!(Path::new(&bap).is_file());
+}

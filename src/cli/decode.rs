@@ -55,8 +55,10 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     // unless --salvage asks for the frames that did decode.
     let failed = out.error.is_some() || !out.resyncs.is_empty();
     let write = !failed || (a.salvage && !out.frames.is_empty());
+    // The FAP (or JSON) and BAP outputs are written together: both or neither.
+    let mut outputs = crate::io::OutputSet::new();
     if let Some(p) = a.bap.as_ref().filter(|_| write) {
-        crate::io::write_atomic(p, crate::bap::file::write_bap(&out.body).as_bytes())?;
+        outputs.add(p, crate::bap::file::write_bap(&out.body).as_bytes())?;
     } else if a.bap.is_none() && !out.body.frames.is_empty() {
         eprintln!(
             "fba: warning: the stream has BAPs ({} frames); write them with --bap OUT.bap",
@@ -79,10 +81,11 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     };
     match &a.output {
         Some(_) if !write => {}
-        Some(p) => crate::io::write_atomic(p, text.as_bytes())?,
+        Some(p) => outputs.add(p, text.as_bytes())?,
         None if has_faps || a.json => super::dump::print_stdout(&text)?,
         None => {}
     }
+    outputs.commit()?;
     for w in &out.warnings {
         eprintln!("fba: warning: {}: {w}", a.input.display());
     }

@@ -224,20 +224,27 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     if seq.frames.is_empty() {
         return Err("no photo produced FAPs; nothing written".into());
     }
+    // The report and the FAP output are written together: both or neither.
+    let mut outputs = crate::io::OutputSet::new();
     if let Some(j) = &a.json {
-        crate::io::write_atomic(j, report.to_json().as_bytes())?;
+        outputs.add(j, report.to_json().as_bytes())?;
     }
     if let Some(out) = &a.output {
-        write_output(out, &seq, &a)?;
+        outputs.add(out, &output_bytes(out, &seq, &a)?)?;
     }
+    outputs.commit()?;
     eprintln!("{} frames, {} FAPs used, {failed} photos failed", seq.frames.len(), seq.used_faps().len());
     Ok(if failed > 0 { ExitCode::from(2) } else { ExitCode::SUCCESS })
 }
 
-fn write_output(out: &Path, seq: &crate::fap::FapSequence, a: &EstimateArgs) -> Result<(), Box<dyn std::error::Error>> {
+/// The bytes of the FAP output: a `.fba` stream or an ASCII `.fap` file, by extension.
+fn output_bytes(
+    out: &Path,
+    seq: &crate::fap::FapSequence,
+    a: &EstimateArgs,
+) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
     if out.extension().and_then(|e| e.to_str()) != Some("fba") {
-        crate::fap::write_fap_file(out, seq)?;
-        return Ok(());
+        return Ok(crate::fap::file::write_fap(seq).into_bytes());
     }
     let ranges = match a.ranges.as_str() {
         "tight" => RangeChoice::Tightest,
@@ -255,6 +262,5 @@ fn write_output(out: &Path, seq: &crate::fap::FapSequence, a: &EstimateArgs) -> 
     for w in &enc.stats.warnings {
         eprintln!("fba: warning: {w}");
     }
-    crate::io::write_atomic(out, &enc.bytes)?;
-    Ok(())
+    Ok(enc.bytes)
 }
