@@ -162,3 +162,12 @@ fn fba_vrml_writes_the_canonical_form() {
     let back = parse(&std::fs::read(&out).unwrap(), "canon.wrl");
     assert!(violations(&back).is_empty());
 }
+
+#[test]
+fn loader_reports_the_lenient_forms_it_accepts() {
+    for path in avatars() {
+        let (_, report) = fba::face::load::load_file(&path).unwrap();
+        let want = if path.ends_with("face_aliases.wrl") { 3 } else { 0 };
+        assert_eq!(report.lenient.len(), want, "{}: {:?}", path.display(), report.lenient);
+    }
+}

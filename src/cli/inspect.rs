@@ -167,6 +167,9 @@ pub fn run(args: &InspectArgs) -> Result<(), Box<dyn std::error::Error>> {
     if !r.skipped_shapes.is_empty() {
         sayln!("  skipped (not IndexedFaceSet): {}", r.skipped_shapes.join(", "));
     }
+    for c in &load.lenient {
+        sayln!("  lenient form accepted: {c}");
+    }
     sayln!(
         "feature points: {} of 84{}",
         r.feature_points.len(),

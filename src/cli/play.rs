@@ -117,6 +117,9 @@ pub fn load_avatar(path: &Path) -> Result<Avatar, Box<dyn std::error::Error>> {
             report.skipped_shapes.join(", ")
         );
     }
+    for c in &report.lenient {
+        eprintln!("fba: warning: {}: {c} (accepted; `fba vrml` writes the standard form)", path.display());
+    }
     Ok(avatar)
 }
 

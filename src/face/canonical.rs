@@ -54,6 +54,52 @@ pub fn canonical_scene(scene: &Scene) -> (Scene, Vec<Change>) {
     (Scene { header: scene.header.clone(), statements }, c.changes)
 }
 
+/// The lenient forms a scene uses, as [`canonical_scene`] would report them, without
+/// rebuilding the tree (for the loader's warnings).
+pub fn lenient_forms(scene: &Scene) -> Vec<Change> {
+    let mut out = Vec::new();
+    let mut seen = HashSet::new();
+    for n in scene.nodes() {
+        scan(n, 0, &mut seen, &mut out);
+    }
+    out
+}
+
+fn scan(n: &NodeRef, depth: usize, seen: &mut HashSet<*const Node>, out: &mut Vec<Change>) {
+    if depth > MAX_DEPTH || !seen.insert(Arc::as_ptr(n)) {
+        return;
+    }
+    let note = |what: String| Change { node: label(n), what };
+    match n.type_name.as_str() {
+        "FDP" if n.get("textureCoords").is_some() => {
+            out.push(note("textureCoords is spelled textureCoord (FQ-3)".into()))
+        }
+        "FIT" if n.get("graph").is_some() => out.push(note("graph is spelled Graph (FQ-5)".into())),
+        "FaceDefMesh" => {
+            if let Some(FieldValue::SFNode(Some(t))) = n.get("faceSceneGraphNode") {
+                if t.type_name == "IndexedFaceSet" {
+                    out.push(note(format!(
+                        "faceSceneGraphNode {} is an IndexedFaceSet; the node table allows its Shape (FQ-4)",
+                        label(t)
+                    )));
+                }
+            }
+        }
+        "FaceDefTables" => {
+            let low_level = matches!(n.get("fapID"), Some(FieldValue::SFInt32(id)) if *id > 2);
+            if let Some(FieldValue::SFInt32(v)) = n.get("highLevelSelect") {
+                if low_level && !(1..=64).contains(v) {
+                    out.push(note(format!("highLevelSelect {v} outside 1..64 (unused by a low-level table)")));
+                }
+            }
+        }
+        _ => {}
+    }
+    for c in n.children() {
+        scan(c, depth + 1, seen, out);
+    }
+}
+
 /// Deeper than the parser's default limit: a tree this deep is returned as it is.
 const MAX_DEPTH: usize = 1024;
 

@@ -120,6 +120,8 @@ pub struct LoadReport {
     pub degenerate_polygons: usize,
     /// Names of the meshes of each instance, parallel to `Avatar::instances`.
     pub instance_names: Vec<String>,
+    /// Lenient forms accepted (FQ-3, FQ-4, FQ-5): `fba vrml` writes them in the standard's form.
+    pub lenient: Vec<super::canonical::Change>,
 }
 
 impl Avatar {
@@ -148,6 +150,7 @@ pub fn avatar_from_scene_with_report(scene: &Scene) -> Result<(Avatar, LoadRepor
     for n in scene.nodes() {
         l.walk(n, None, 0)?;
     }
+    l.report.lenient = super::canonical::lenient_forms(scene);
     l.finish()
 }
 
