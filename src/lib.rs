@@ -22,4 +22,5 @@ pub mod fap;
 pub mod io;
 pub mod render;
 pub mod rig;
+pub mod synthesis_eval;
 pub mod vrml;

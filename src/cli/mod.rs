@@ -12,6 +12,7 @@ pub mod dump;
 pub mod encode;
 pub mod estimate;
 pub mod eval_landmarks;
+pub mod eval_synthesis;
 pub mod export;
 pub mod fap;
 pub mod inspect;
@@ -55,6 +56,8 @@ pub enum Command {
     Estimate(estimate::EstimateArgs),
     /// Landmark accuracy against dlib 68-point annotations.
     EvalLandmarks(eval_landmarks::EvalLandmarksArgs),
+    /// Closed loop: render an avatar with known FAPs, estimate them back, compare.
+    EvalSynthesis(eval_synthesis::EvalSynthesisArgs),
     /// Encode a .fap file as an FBA stream.
     Encode(encode::EncodeArgs),
     /// Decode an FBA stream to a .fap file.
@@ -124,6 +127,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
         Command::SampleAvatar(a) => rig::run_sample(&a).map(|()| ExitCode::SUCCESS),
         Command::Estimate(a) => estimate::run(a),
         Command::EvalLandmarks(a) => eval_landmarks::run(a),
+        Command::EvalSynthesis(a) => eval_synthesis::run(a),
         Command::Play(a) => play::run(&a).map(|()| ExitCode::SUCCESS),
         Command::Render(a) => render::run(&a).map(|()| ExitCode::SUCCESS),
         Command::Export(a) => export::run(&a).map(|()| ExitCode::SUCCESS),

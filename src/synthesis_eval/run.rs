@@ -1,0 +1,88 @@
+//! The closed loop: render the neutral face and every case, locate the feature points on each
+//! picture, estimate the case's FAPs against the neutral render, compare.
+
+use crate::estimate::faps::{FapOptions, LipContours};
+use crate::estimate::sequence::{build_sequence, photo_points, LocatedPhoto, SequenceOptions};
+use crate::estimate::Estimator;
+use crate::face::Avatar;
+use crate::render::play::PlayOptions;
+
+use super::report::{compare_case, CaseReport, Report};
+use super::scene::render_case;
+use super::set::Case;
+use super::SynthesisError;
+
+/// Options of [`evaluate`].
+#[derive(Clone, Debug)]
+pub struct EvalOptions {
+    /// Picture side (square pictures).
+    pub side: u32,
+    /// Rendering (size is overridden per case).
+    pub play: PlayOptions,
+    /// Estimation. The default measures only the outer lip contour: an avatar whose tables
+    /// move the same lip vertices for an inner FAP and its outer twin (the sample avatar)
+    /// would otherwise get the lip motion twice ([`LipContours`]).
+    pub sequence: SequenceOptions,
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        EvalOptions {
+            side: 480,
+            play: PlayOptions::default(),
+            sequence: SequenceOptions {
+                faps: FapOptions { lips: LipContours::Outer, ..FapOptions::default() },
+                ..SequenceOptions::default()
+            },
+        }
+    }
+}
+
+fn locate(est: &Estimator, img: &image::RgbImage, name: &str) -> Result<LocatedPhoto, String> {
+    let loc = est.locate(img, None).map_err(|e| e.to_string())?;
+    Ok(photo_points(est, name, img, &loc))
+}
+
+/// Evaluate `cases` on `avatar` (`avatar_name` for the report). Only the neutral render
+/// failing is an error; a case that cannot be located is reported as failed.
+pub fn evaluate(
+    est: &Estimator,
+    avatar: &Avatar,
+    avatar_name: &str,
+    cases: &[Case],
+    opts: &EvalOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Report, SynthesisError> {
+    let neutral_case = Case { name: "neutral".into(), faps: Vec::new(), scale: 1.0, shift: [0.0, 0.0] };
+    let neutral_img = render_case(avatar, &neutral_case, opts.side, &opts.play)?;
+    let neutral = locate(est, &neutral_img, "neutral").map_err(SynthesisError::Neutral)?;
+    let mut out = Vec::with_capacity(cases.len());
+    for (i, case) in cases.iter().enumerate() {
+        let img = render_case(avatar, case, opts.side, &opts.play)?;
+        out.push(estimate_case(est, &neutral, case, &img, &opts.sequence));
+        progress(i + 1, cases.len());
+    }
+    Ok(Report { avatar: avatar_name.into(), side: opts.side, cases: out })
+}
+
+/// Estimate one rendered case against the located neutral render.
+pub fn estimate_case(
+    est: &Estimator,
+    neutral: &LocatedPhoto,
+    case: &Case,
+    img: &image::RgbImage,
+    opts: &SequenceOptions,
+) -> CaseReport {
+    let located = locate(est, img, &case.name);
+    let failure = located.as_ref().err().cloned();
+    let frames = vec![(case.name.clone(), located.map_err(|e| crate::estimate::EstimateError::Degenerate(e)))];
+    let (seq, report, _) = build_sequence(Some(neutral), frames, opts);
+    match (failure, seq.frames.first()) {
+        (Some(e), _) => compare_case(case, Err(e)),
+        (None, Some(f)) => compare_case(case, Ok(f)),
+        (None, None) => {
+            let why = report.frames.first().map(|p| p.messages.join("; ")).unwrap_or_default();
+            compare_case(case, Err(why))
+        }
+    }
+}
