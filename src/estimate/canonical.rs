@@ -410,7 +410,7 @@ mod tests {
             assert!((n[&pupil].y - n[&low].y - MEAN_IRIS_RADIUS_CM).abs() < 1e-5);
         }
         // A measured iris (pixels at 20 px/cm) sets the eyelids instead.
-        let iris = crate::estimate::iris::Iris { center: [0.0, 0.0], radius: 10.0 };
+        let iris = crate::estimate::iris::Iris { center: [0.0, 0.0], radius: 10.0, eye: None };
         let m = c.neutral_points_3d(&NeutralShape::standard(Some(&[Some(iris), None]), 20.0));
         assert!((m[&fp(3, 1)].y - m[&fp(3, 3)].y - 1.0).abs() < 1e-5);
         assert!((m[&fp(3, 2)].y - m[&fp(3, 4)].y - 2.0 * MEAN_IRIS_RADIUS_CM).abs() < 1e-5);

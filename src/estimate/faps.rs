@@ -163,7 +163,8 @@ pub fn pupil_offset(points: &FeaturePoints, eye: usize) -> Option<Vec2> {
 /// centred on the iris of an eye looking ahead (a canonical-fit neutral puts its pupil at the
 /// centre of the canonical eye contour, which is where the iris of the canonical face, looking
 /// ahead, would be). `None` without a measured iris in the current frame (a pupil taken from
-/// the eye contour does not follow the gaze).
+/// the eye contour does not follow the gaze). [`super::gaze::gate`] decides which of these
+/// angles are sent.
 pub fn eyeball_angles(
     neutral: &FeaturePoints,
     current: &FeaturePoints,
@@ -233,13 +234,13 @@ pub fn compute_frame(
     // Eyeballs 23-26 (AU).
     if wanted(23) {
         let eyes = [0, 1].map(|eye| eyeball_angles(neutral, current, current_extras.irises.as_ref(), eye));
-        let eyes = match eyes {
-            [Some(l), Some(r)] if opts.conjugate_gaze => {
-                let m = [(l[0] + r[0]) / 2.0, (l[1] + r[1]) / 2.0];
-                [Some(m), Some(m)]
-            }
-            e => e,
-        };
+        let contour = [0, 1].map(|eye| {
+            super::gaze::contour_angles(neutral_extras.irises.as_ref(), current_extras.irises.as_ref(), eye)
+        });
+        let mut eyes = super::gaze::gate(eyes, contour, opts.conjugate_gaze);
+        if !super::gaze::pitch_visible(neutral, current) {
+            eyes.iter_mut().flatten().for_each(|a| a[1] = 0.0);
+        }
         for (eye, (yaw_fap, pitch_fap)) in [(23u8, 25u8), (24, 26)].into_iter().enumerate() {
             let Some([yaw, pitch]) = eyes.get(eye).copied().flatten() else { continue };
             if let Some(v) = to_fapu(f64::from(yaw) / fapu.au) {
@@ -361,7 +362,7 @@ mod tests {
         let fapu = measure_fapu(&n).unwrap();
         // The current frame's pupils sit where the neutral's do: looking ahead, whatever the
         // pupils' offset from the eye corners.
-        let iris = |p: Vec2| Some(Iris { center: p.to_array(), radius: 10.0 });
+        let iris = |p: Vec2| Some(Iris { center: p.to_array(), radius: 10.0, eye: None });
         let irises = [iris(n.get(fp(3, 5)).unwrap()), iris(n.get(fp(3, 6)).unwrap())];
         let ex = FaceExtras { irises: Some(irises), head: None };
         let (f, _) = compute_frame(0, &n, &FaceExtras::default(), &n, &ex, &fapu, &FapOptions::default());

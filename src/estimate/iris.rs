@@ -22,6 +22,33 @@ pub const LEFT_EYE_CORNERS: (usize, usize) = (362, 263);
 pub const IRIS_POINTS: usize = 5;
 /// Eye contour points in the model output.
 pub const EYE_CONTOUR_POINTS: usize = 71;
+/// The eye contour output's upper lid midpoint, lower lid midpoint, outer and inner corner
+/// (its first 16 points follow Face Mesh's eye ring 33, 7, 163, 144, 145, 153, 154, 155, 133,
+/// 246, 161, 160, 159, 158, 157, 173, as MediaPipe's `update_face_landmarks_calculator` maps
+/// them: 12 is 159, 4 is 145, 0 is 33, 8 is 133; the mirrored crop of the other eye keeps
+/// the same roles).
+pub const EYE_CONTOUR_ROLES: [usize; 4] = [12, 4, 0, 8];
+
+/// The iris model's eye contour points of one eye, image pixels.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EyeContour {
+    /// Upper lid midpoint (3.1 / 3.2).
+    pub upper: [f32; 2],
+    /// Lower lid midpoint (3.3 / 3.4).
+    pub lower: [f32; 2],
+    /// Outer corner (3.7 / 3.8).
+    pub outer: [f32; 2],
+    /// Inner corner (3.11 / 3.12).
+    pub inner: [f32; 2],
+}
+
+impl EyeContour {
+    /// Every point through `f`.
+    pub fn map(&self, f: impl Fn(Vec2) -> Vec2) -> EyeContour {
+        let g = |p: [f32; 2]| f(Vec2::from(p)).to_array();
+        EyeContour { upper: g(self.upper), lower: g(self.lower), outer: g(self.outer), inner: g(self.inner) }
+    }
+}
 
 /// One eye's iris in image pixels.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -30,6 +57,9 @@ pub struct Iris {
     pub center: [f32; 2],
     /// Mean distance of the 4 boundary points from the centre.
     pub radius: f32,
+    /// The model's eye contour (lids and corners), when it gave one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eye: Option<EyeContour>,
 }
 
 /// Both irises: index 0 = subject's left (feature point 3.5), 1 = subject's right (3.6).
@@ -59,19 +89,26 @@ impl IrisModel {
             got: out.first().map_or(0, Vec::len),
             expected: IRIS_POINTS * 3,
         })?;
-        let pts: Vec<Vec2> = iris
-            .chunks_exact(3)
-            .filter_map(|c| match *c {
+        let to_image = |c: &[f32]| -> Option<Vec2> {
+            match *c {
                 [cx, cy, _] => {
                     let x = if mirror { side - cx } else { cx };
                     Some(map.transform_point2(Vec2::new(x, cy)))
                 }
                 _ => None, // chunks_exact(3): never
-            })
-            .collect();
+            }
+        };
+        let pts: Vec<Vec2> = iris.chunks_exact(3).filter_map(to_image).collect();
         let Some((&c, rim)) = pts.split_first() else { return Ok(None) };
         let radius = rim.iter().map(|p| p.distance(c)).sum::<f32>() / rim.len().max(1) as f32;
-        Ok((c.is_finite() && radius.is_finite() && radius > 0.0).then_some(Iris { center: c.to_array(), radius }))
+        let eye = out.iter().find(|o| o.len() == EYE_CONTOUR_POINTS * 3).and_then(|contour| {
+            let point = |k: usize| {
+                contour.chunks_exact(3).nth(k).and_then(to_image).filter(|p| p.is_finite()).map(|p| p.to_array())
+            };
+            let [u, l, o, i] = EYE_CONTOUR_ROLES;
+            Some(EyeContour { upper: point(u)?, lower: point(l)?, outer: point(o)?, inner: point(i)? })
+        });
+        Ok((c.is_finite() && radius.is_finite() && radius > 0.0).then_some(Iris { center: c.to_array(), radius, eye }))
     }
 
     /// Both irises from the mesh's eye corners.

@@ -21,6 +21,7 @@ pub mod detect;
 pub mod eval;
 pub mod faps;
 pub mod feature_map;
+pub mod gaze;
 pub mod geometry;
 pub mod inputs;
 pub mod iris;

@@ -13,6 +13,7 @@ use super::model::ModelPaths;
 use super::points::FeaturePoints;
 use super::seed::{self, FaceRegions, SeedResult};
 use super::EstimateError;
+use crate::fap::tables::fp;
 
 /// How feature points are located.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -244,6 +245,16 @@ pub fn mesh_points(mesh: &MeshLandmarks, irises: Option<&Irises>) -> FeaturePoin
         let pts: Option<Vec<Vec2>> = idx.iter().map(|&k| mesh.xy(usize::from(k))).collect();
         if let Some(pts) = pts.filter(|p| !p.is_empty()) {
             out.set(e.point, pts.iter().copied().sum::<Vec2>() / pts.len() as f32);
+        }
+    }
+    // The iris model's eye contour follows the lids; Face Mesh's lid landmarks barely move
+    // with them (`docs/synthesis-eval.md`).
+    if let Some(irises) = irises {
+        for (iris, (upper, lower)) in irises.iter().zip([(fp(3, 1), fp(3, 3)), (fp(3, 2), fp(3, 4))]) {
+            if let Some(eye) = iris.and_then(|i| i.eye) {
+                out.set(upper, Vec2::from(eye.upper));
+                out.set(lower, Vec2::from(eye.lower));
+            }
         }
     }
     out

@@ -141,6 +141,7 @@ pub fn frame_faps(
             let c = map.transform_point2(glam::Vec2::from(ir.center));
             ir.center = c.to_array();
             ir.radius *= map.matrix2.determinant().abs().sqrt();
+            ir.eye = ir.eye.map(|e| e.map(|p| map.transform_point2(p)));
         }
     }
     let (f, notes) = compute_frame(number, &neutral.points, &extras(neutral), &registered, &ex, &fapu, &opts.faps);
