@@ -173,7 +173,7 @@ pub fn eyeball_angles(
 ) -> Option<[f32; 2]> {
     let iris = irises?.get(eye).copied().flatten()?;
     let r = iris.radius * EYEBALL_OVER_IRIS_RADIUS;
-    if !(r > 0.0) {
+    if r.is_nan() || r <= 0.0 {
         return None;
     }
     let cur = pupil_offset(current, eye)?;

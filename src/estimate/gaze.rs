@@ -52,7 +52,7 @@ pub fn contour_angles(neutral: Option<&Irises>, current: Option<&Irises>, eye: u
     let cur = current?.get(eye).copied().flatten()?;
     let neu = neutral?.get(eye).copied().flatten()?;
     let r = cur.radius * super::faps::EYEBALL_OVER_IRIS_RADIUS;
-    if !(r > 0.0) {
+    if r.is_nan() || r <= 0.0 {
         return None;
     }
     let (c, n) = (contour_offset(&cur)?, contour_offset(&neu)?);

@@ -75,7 +75,7 @@ pub fn estimate_case(
 ) -> CaseReport {
     let located = locate(est, img, &case.name);
     let failure = located.as_ref().err().cloned();
-    let frames = vec![(case.name.clone(), located.map_err(|e| crate::estimate::EstimateError::Degenerate(e)))];
+    let frames = vec![(case.name.clone(), located.map_err(crate::estimate::EstimateError::Degenerate))];
     let (seq, report, _) = build_sequence(Some(neutral), frames, opts);
     match (failure, seq.frames.first()) {
         (Some(e), _) => compare_case(case, Err(e)),
