@@ -26,4 +26,5 @@ pub mod io;
 pub mod render;
 pub mod rig;
 pub mod stream;
+pub mod synthesis_eval;
 pub mod vrml;
