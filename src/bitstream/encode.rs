@@ -414,7 +414,7 @@ impl Schedule {
 }
 
 /// Fields for a frame rate (§1.3): integer part and sixteenths.
-fn frame_rate_fields(
+pub(crate) fn frame_rate_fields(
     rate: f64,
     settings: &EncoderSettings,
     warnings: &mut Vec<String>,

@@ -35,6 +35,7 @@ pub mod epf;
 pub mod error;
 pub mod model;
 pub mod quant;
+pub mod rate;
 pub mod settings;
 pub mod state;
 pub mod syntax;

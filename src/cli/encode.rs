@@ -17,14 +17,15 @@ pub struct EncodeArgs {
     #[arg(long)]
     pub bap: Option<PathBuf>,
     /// bap_quant 0–31 (index into bap_pred_scale; 0 = no quantisation).
-    #[arg(long, default_value_t = 1)]
-    pub bap_quant: u8,
-    /// Output `.fba` stream.
+    /// (Default 1; chosen per segment by --max-error.)
+    #[arg(long)]
+    pub bap_quant: Option<u8>,
+    /// Output `.fba` stream (optional with --max-error / --bitrate: then only measured).
     #[arg(short, long)]
-    pub output: PathBuf,
-    /// fap_quant 0–31 (0 = no quantisation).
-    #[arg(long, default_value_t = 1)]
-    pub quant: u8,
+    pub output: Option<PathBuf>,
+    /// fap_quant 0–31 (0 = no quantisation; default 1, chosen per segment by --max-error).
+    #[arg(long)]
+    pub quant: Option<u8>,
     /// I frame every P frames (0 = only at frame 0 and on mask changes).
     #[arg(long, default_value_t = 0)]
     pub intra_period: usize,
@@ -32,8 +33,9 @@ pub struct EncodeArgs {
     #[arg(long)]
     pub frame_rate: Option<f64>,
     /// Range code 0–31 for every masked FAP, or "tight" for the smallest codes that fit.
-    #[arg(long, default_value = "31")]
-    pub ranges: String,
+    /// (Default 31; "tight" with --max-error / --bitrate.)
+    #[arg(long)]
+    pub ranges: Option<String>,
     /// Widen a range code when a value needs it instead of failing.
     #[arg(long)]
     pub auto_widen: bool,
@@ -58,6 +60,9 @@ pub struct EncodeArgs {
     /// Print statistics.
     #[arg(long)]
     pub stats: bool,
+    /// Rate control options (--max-error, --bitrate, ...).
+    #[command(flatten)]
+    pub rate: super::encode_rate::RateArgs,
 }
 
 /// `--mask-types`.
@@ -105,13 +110,56 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     if face.is_none() && body.is_none() {
         return Err("give a .fap input, a --bap input, or both".into());
     }
-    let ranges = match a.ranges.as_str() {
+    if a.rate.active() && a.epf.is_none() {
+        return super::encode_rate::run(&a, face.as_ref(), body.as_ref());
+    }
+    if a.rate.active() {
+        eprintln!("fba: warning: --epf overrides --max-error / --bitrate: encoding as the EPF file says");
+    }
+    let Some(output) = &a.output else {
+        return Err("give the output stream with -o OUT.fba".into());
+    };
+    let settings = settings(&a)?;
+    let enc = match &a.epf {
+        Some(p) => {
+            let epf = crate::fap::epf::read_epf_file(p)?;
+            for w in &epf.warnings {
+                eprintln!("fba: warning: {}: {w}", p.display());
+            }
+            bitstream::encode_epf(&epf, face.as_ref(), body.as_ref(), &settings)
+                .map_err(|e| format!("{}: {e}", p.display()))?
+        }
+        None => bitstream::encode_fba(face.as_ref(), body.as_ref(), &settings)?,
+    };
+    for w in &enc.stats.warnings {
+        eprintln!("fba: warning: {w}");
+    }
+    crate::io::write_atomic(output, &enc.bytes)?;
+    if a.stats {
+        let s = &enc.stats;
+        println!(
+            "{} frames ({} I), {} bytes, {:.1} bits/frame, {} stuffing bits, start codes inserted {:?}, forced I {:?}",
+            s.frames,
+            s.intra_frames,
+            enc.bytes.len(),
+            s.bits as f64 / s.frames.max(1) as f64,
+            s.stuffing_bits,
+            s.start_codes_inserted,
+            s.forced_intra
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The encoder settings of the switches (`--quant` 1 when not given).
+pub fn settings(a: &EncodeArgs) -> Result<EncoderSettings, Box<dyn std::error::Error>> {
+    let ranges = match a.ranges.as_deref().unwrap_or("31") {
         "tight" => RangeChoice::Tightest,
         c => RangeChoice::Fixed(c.parse().map_err(|_| format!("--ranges: '{c}' is neither 0..=31 nor 'tight'"))?),
     };
-    let settings = EncoderSettings {
-        fap_quant: a.quant,
-        bap_quant: a.bap_quant,
+    Ok(EncoderSettings {
+        fap_quant: a.quant.unwrap_or(1),
+        bap_quant: a.bap_quant.unwrap_or(1),
         intra_period: a.intra_period,
         frame_rate: a.frame_rate,
         ranges,
@@ -128,34 +176,5 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             HazardsArg::Refuse => HazardPolicy::Refuse,
         },
         ..EncoderSettings::default()
-    };
-    let enc = match &a.epf {
-        Some(p) => {
-            let epf = crate::fap::epf::read_epf_file(p)?;
-            for w in &epf.warnings {
-                eprintln!("fba: warning: {}: {w}", p.display());
-            }
-            bitstream::encode_epf(&epf, face.as_ref(), body.as_ref(), &settings)
-                .map_err(|e| format!("{}: {e}", p.display()))?
-        }
-        None => bitstream::encode_fba(face.as_ref(), body.as_ref(), &settings)?,
-    };
-    for w in &enc.stats.warnings {
-        eprintln!("fba: warning: {w}");
-    }
-    crate::io::write_atomic(&a.output, &enc.bytes)?;
-    if a.stats {
-        let s = &enc.stats;
-        println!(
-            "{} frames ({} I), {} bytes, {:.1} bits/frame, {} stuffing bits, start codes inserted {:?}, forced I {:?}",
-            s.frames,
-            s.intra_frames,
-            enc.bytes.len(),
-            s.bits as f64 / s.frames.max(1) as f64,
-            s.stuffing_bits,
-            s.start_codes_inserted,
-            s.forced_intra
-        );
-    }
-    Ok(ExitCode::SUCCESS)
+    })
 }

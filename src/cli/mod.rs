@@ -10,6 +10,7 @@ pub mod deform;
 pub mod demo;
 pub mod dump;
 pub mod encode;
+pub mod encode_rate;
 pub mod estimate;
 pub mod eval_landmarks;
 pub mod export;
