@@ -18,15 +18,15 @@ fn held_error_face(input: &FapSequence, decoded: &FapSequence) -> i64 {
     let mut worst = 0;
     for f in &input.frames {
         while let Some(d) = next.next_if(|d| d.number <= f.number - first) {
-            for i in 0..68 {
-                if d.mask[i] {
-                    held[i] = d.values[i];
+            for ((h, &m), &v) in held.iter_mut().zip(&d.mask).zip(&d.values) {
+                if m {
+                    *h = v;
                 }
             }
         }
-        for i in 2..68 {
-            if f.mask[i] {
-                worst = worst.max((i64::from(f.values[i]) - i64::from(held[i])).abs());
+        for ((&m, &v), &h) in f.mask.iter().zip(&f.values).zip(&held).skip(2) {
+            if m {
+                worst = worst.max((i64::from(v) - i64::from(h)).abs());
             }
         }
     }
@@ -40,15 +40,15 @@ fn held_error_body(input: &BapSequence, decoded: &BapSequence) -> i64 {
     let mut worst = 0;
     for f in &input.frames {
         while let Some(d) = next.next_if(|d| d.number <= f.number - first) {
-            for i in 0..296 {
-                if d.mask[i] {
-                    held[i] = d.values[i];
+            for ((h, &m), &v) in held.iter_mut().zip(&d.mask).zip(&d.values) {
+                if m {
+                    *h = v;
                 }
             }
         }
-        for i in 0..296 {
-            if f.mask[i] {
-                worst = worst.max((i64::from(f.values[i]) - i64::from(held[i])).abs());
+        for ((&m, &v), &h) in f.mask.iter().zip(&f.values).zip(&held) {
+            if m {
+                worst = worst.max((i64::from(v) - i64::from(h)).abs());
             }
         }
     }

@@ -62,3 +62,53 @@ fn xface_animations_at_several_limits() {
     println!("median bits / default bits at the default's max error: {median:.3} ({ratios:?})");
     assert!(median <= 1.0 / 3.0, "median ratio {median}");
 }
+
+fn fba() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
+}
+
+#[test]
+fn cli_writes_reports_and_refuses_impossible_requests() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = common::vector_dir().join("fap/anger.fap");
+    let out = dir.path().join("anger.fba");
+    let run = fba().arg("encode").arg(&input).args(["--max-error", "100", "--json", "-o"]).arg(&out).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(report["input_frames"], 108);
+    assert!(report["max_error"].as_i64().unwrap() <= 100);
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(report["bytes"].as_u64(), Some(bytes.len() as u64));
+    let sent = report["sent_frames"].as_u64().unwrap();
+    assert_eq!(sent + report["skipped_frames"].as_u64().unwrap(), 108);
+    assert_eq!(report["frame_bits"].as_array().unwrap().len() as u64, sent);
+
+    // E = 0 needs fap_quant 0, which cannot carry the synthetic eyeball yaw -4480.
+    let synth = common::vector_dir().join("fap/synth_ve_q1_ip0.fap");
+    let missing = dir.path().join("never.fba");
+    let run = fba().arg("encode").arg(&synth).args(["--max-error", "0", "-o"]).arg(&missing).output().unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(err.contains("impossible request") && err.contains("beyond ±1860 at quantiser 0"), "{err}");
+    assert!(!missing.exists(), "no output for a refused request");
+
+    // A rate below the header cost.
+    let run = fba().arg("encode").arg(&input).args(["--bitrate", "0.01"]).output().unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && err.contains("is below what the stream needs"), "{err}");
+
+    // A bad limits file names itself and the line.
+    let lim = dir.path().join("bad.lim");
+    std::fs::write(&lim, "default 100\ngroup 11 5\n").unwrap();
+    let run = fba().arg("encode").arg(&input).arg("--error-file").arg(&lim).output().unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && err.contains("bad.lim:2: FAP group 11 is not in 1..=10"), "{err}");
+
+    // Per-group limits: the jaw group tight, the rest loose.
+    std::fs::write(&lim, "default 340\ngroup 2 20\n").unwrap();
+    let run = fba().arg("encode").arg(&input).arg("--error-file").arg(&lim).arg("--json").output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let group2 = report["group_error"][0][1].as_i64().unwrap();
+    assert!(group2 <= 20, "group 2 error {group2}");
+}

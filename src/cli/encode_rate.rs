@@ -86,7 +86,12 @@ pub fn run(
     let out = match r.bitrate {
         Some(b) => {
             req.baselines.clear();
-            let res = rate::encode_bitrate(face, body, &settings, &BitrateRequest { kbit_per_s: b, window_s: r.window, base: req })?;
+            let res = rate::encode_bitrate(
+                face,
+                body,
+                &settings,
+                &BitrateRequest { kbit_per_s: b, window_s: r.window, base: req },
+            )?;
             bitrate_note = Some(format!(
                 "bitrate {b} kbit/s, window {} s, buffer {} bits: smallest max error that fits {} ({} probes); \
                  fullest window {} bits",

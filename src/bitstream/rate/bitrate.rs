@@ -91,7 +91,9 @@ pub fn encode_bitrate(
     if !(req.window_s.is_finite() && req.window_s > 0.0) {
         return Err(RateError::Impossible(format!("window {} s is not positive", req.window_s)));
     }
-    let fps = settings.frame_rate.unwrap_or_else(|| face.map_or_else(|| body.map_or(25.0, |b| b.frame_rate), |f| f.frame_rate));
+    let fps = settings
+        .frame_rate
+        .unwrap_or_else(|| face.map_or_else(|| body.map_or(25.0, |b| b.frame_rate), |f| f.frame_rate));
     let buffer_bits = (req.kbit_per_s * req.window_s * 1000.0).floor() as u64;
     let mut probes = Vec::new();
     let mut probe = |e: i32| -> Result<(bool, RateEncoded), RateError> {

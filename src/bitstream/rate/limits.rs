@@ -139,8 +139,11 @@ impl ErrorLimits {
     /// Read a limits file (the path goes into errors).
     pub fn read(path: &std::path::Path, default: i32) -> Result<Self, LimitsError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| LimitsError { source_name: name.clone(), line: 0, message: format!("cannot read: {e}") })?;
+        let text = std::fs::read_to_string(path).map_err(|e| LimitsError {
+            source_name: name.clone(),
+            line: 0,
+            message: format!("cannot read: {e}"),
+        })?;
         Self::parse(&text, &name, default)
     }
 }

@@ -121,7 +121,9 @@ pub fn encode_max_error(
     for p in &parts {
         check_order(&p.numbers)?;
     }
-    let fps = settings.frame_rate.unwrap_or_else(|| face.map_or_else(|| body.map_or(25.0, |b| b.frame_rate), |f| f.frame_rate));
+    let fps = settings
+        .frame_rate
+        .unwrap_or_else(|| face.map_or_else(|| body.map_or(25.0, |b| b.frame_rate), |f| f.frame_rate));
     let mut warnings = Vec::new();
     let rate = crate::bitstream::encode::frame_rate_fields(fps, settings, &mut warnings)?;
     let found = search::search(&parts, &req.space, settings, rate).map_err(|e| match e {
@@ -156,11 +158,7 @@ pub fn encode_max_error(
     let traced = crate::bitstream::decode(&encoded.bytes, &DecoderOptions { trace: true, ..DecoderOptions::default() });
     let chk = verify::check(&parts, &traced);
     let n = parts.iter().map(|p| p.frames()).max().unwrap_or(0);
-    let span = parts
-        .iter()
-        .filter_map(|p| Some(p.numbers.last()? - p.numbers.first()? + 1))
-        .max()
-        .unwrap_or(0);
+    let span = parts.iter().filter_map(|p| Some(p.numbers.last()? - p.numbers.first()? + 1)).max().unwrap_or(0);
     let seconds = f64::from(span) / rate.rate(false).max(1e-9);
     let (fap_group_bits, mut bap_group_bits) = report::group_bits(&traced);
     if body.is_none() {

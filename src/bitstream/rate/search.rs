@@ -118,7 +118,15 @@ pub fn plan_with_length(
         let cands: Vec<Vec<u8>> = qmax
             .iter()
             .enumerate()
-            .map(|(k, &q)| if space.fixed_quant.get(k).copied().flatten().is_some() { vec![q] } else { quant_candidates(q) })
+            .map(
+                |(k, &q)| {
+                    if space.fixed_quant.get(k).copied().flatten().is_some() {
+                        vec![q]
+                    } else {
+                        quant_candidates(q)
+                    }
+                },
+            )
             .collect();
         let best = 'segment: loop {
             let mut best: Option<(u64, Segment)> = None;

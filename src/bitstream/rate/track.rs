@@ -201,8 +201,9 @@ pub fn plan_segment(
                 let st = i64::from(part.step(slot, ps.quant).max(1));
                 let delta = if kind == SlotKind::Select { l } else { l * st };
                 let new = if f == s { delta } else { i64::from(*x) + delta };
-                *x = i32::try_from(new)
-                    .map_err(|_| TrackError::Infeasible(format!("{} reconstruction {new} overflows", part.label(slot))))?;
+                *x = i32::try_from(new).map_err(|_| {
+                    TrackError::Infeasible(format!("{} reconstruction {new} overflows", part.label(slot)))
+                })?;
             }
             ps.sent.push((f, r.clone()));
         }
@@ -302,9 +303,6 @@ mod tests {
         let held = vec![vec![0; part.slots()]];
         assert_eq!(plan_segment(&[&part], &held, 0, 2, &[1], Strategy::Lazy, 1), Err(TrackError::Split(1)));
         let part = PartInput::face(&seq(&[8000]), &super::super::ErrorLimits::uniform(0));
-        assert!(matches!(
-            plan_segment(&[&part], &held, 0, 1, &[1], Strategy::Lazy, 0),
-            Err(TrackError::Infeasible(_))
-        ));
+        assert!(matches!(plan_segment(&[&part], &held, 0, 1, &[1], Strategy::Lazy, 0), Err(TrackError::Infeasible(_))));
     }
 }

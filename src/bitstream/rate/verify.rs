@@ -4,7 +4,7 @@
 //! from the plan: this is what a user of the stream gets.
 
 use super::parts::{PartInput, PartKind, SlotKind};
-use crate::bitstream::{decode, DecoderOptions, DecodeOutput};
+use crate::bitstream::{decode, DecodeOutput, DecoderOptions};
 
 /// The worst distance of one part.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
