@@ -16,7 +16,7 @@ use crate::fap::FapSequence;
 #[derive(Debug, Args)]
 pub struct RateArgs {
     /// Every input value decodes within E of the input on held values (FAPU, 1e-5 rad for
-    /// angles, BAP units for --bap input; viseme blend / expression intensity levels for FAPs 1-2).
+    /// angles, BAP units for --bap input; FAPs 1-2 stay exact unless --error-file says).
     #[arg(long, value_name = "E")]
     pub max_error: Option<i64>,
     /// Per-group / per-FAP / per-BAP limits (lines `default E`, `group G E`, `fap N E`,

@@ -6,7 +6,7 @@
 //! later lines override earlier ones:
 //!
 //! ```text
-//! default 100      # every parameter
+//! default 100      # every FAP 3..68 and BAP (FAPs 1 and 2 stay exact)
 //! group 2 20       # FAP group 2 (jaw, chin, inner lips)
 //! fap 48 500       # head_pitch
 //! viseme 2         # FAP 1: viseme_blend (selects are always exact)
@@ -44,9 +44,14 @@ pub struct LimitsError {
 }
 
 impl ErrorLimits {
-    /// The same limit `e` for every parameter.
+    /// The same limit `e` for every FAP 3..68 and every BAP. FAPs 1 and 2 stay exact (limit
+    /// 0): their blend and intensity are levels 0..63, not FAP units, so a limit in FAP units
+    /// would let them drift anywhere; the `viseme` / `expression` rules set them.
     pub fn uniform(e: i32) -> Self {
-        ErrorLimits { fap: [e; NUM_FAPS], bap: vec![e; NUM_BAPS] }
+        let mut fap = [e; NUM_FAPS];
+        fap[0] = 0;
+        fap[1] = 0;
+        ErrorLimits { fap, bap: vec![e; NUM_BAPS] }
     }
 
     /// The limit of FAP `fap` (1-based); 0 outside 1..=68.
@@ -160,11 +165,12 @@ mod tests {
         assert_eq!(l.fap_limit(4), 20); // group 2
         assert_eq!(l.fap_limit(48), 50);
         assert_eq!(l.fap_limit(1), 1);
-        assert_eq!(l.fap_limit(2), 50);
+        assert_eq!(l.fap_limit(2), 0); // `default` leaves FAPs 1 and 2 exact
+        assert_eq!(ErrorLimits::uniform(9).fap_limit(2), 0);
         assert_eq!(l.bap[3], 900);
         assert_eq!(l.bap[180], 3); // BAP 181 is in group 19
         assert_eq!(l.bap[0], 50);
-        assert_eq!(l.min(), 1);
+        assert_eq!(l.min(), 0); // FAP 2
     }
 
     #[test]
