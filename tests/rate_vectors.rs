@@ -92,6 +92,16 @@ fn cli_writes_reports_and_refuses_impossible_requests() {
     assert!(err.contains("impossible request") && err.contains("beyond ±1860 at quantiser 0"), "{err}");
     assert!(!missing.exists(), "no output for a refused request");
 
+    // A fixed quantiser too coarse for the limit: head_pitch (QP 170) at fap_quant 2 is off by
+    // up to 170.
+    let run = fba().arg("encode").arg(&input).args(["--max-error", "100", "--quant", "2"]).output().unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && err.contains("quantiser 2 (--quant / --bap-quant) is too coarse"), "{err}");
+    let run = fba().arg("encode").arg(&input).args(["--max-error", "100", "--quant", "1", "--json"]).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert!(report["segments"].as_array().unwrap().iter().all(|s| s["fap_quant"] == 1 || s["intra"] == false));
+
     // A rate below the header cost.
     let run = fba().arg("encode").arg(&input).args(["--bitrate", "0.01"]).output().unwrap();
     let err = String::from_utf8_lossy(&run.stderr);

@@ -109,6 +109,15 @@ pub fn plan_with_length(
             s = e;
             continue;
         }
+        for (k, (p, u)) in parts.iter().zip(&units).enumerate() {
+            let (Some(q), m) = (space.fixed_quant.get(k).copied().flatten(), max_quant(p, u)) else { continue };
+            if q > m {
+                return Err(SearchError::Impossible(format!(
+                    "quantiser {q} (--quant / --bap-quant) is too coarse for the limits in frames {s}..{e}: \
+                     at most {m} keeps half a step within every limit"
+                )));
+            }
+        }
         let qmax: Vec<u8> = parts
             .iter()
             .zip(&units)
