@@ -14,6 +14,7 @@ pub mod estimate;
 pub mod eval_landmarks;
 pub mod export;
 pub mod fap;
+pub mod human;
 pub mod inspect;
 pub mod limits;
 pub mod play;
@@ -65,6 +66,8 @@ pub enum Command {
     Rig(rig::RigArgs),
     /// Rebuild the project's sample avatar (samples/avatar.wrl) from samples/avatar/.
     SampleAvatar(rig::SampleAvatarArgs),
+    /// Rebuild the lifelike sample human (samples/human.wrl) from samples/makehuman/.
+    SampleHuman(human::SampleHumanArgs),
     /// Play a FAP stream on an avatar: GIF, PNG, PNG folder or MP4 (or --compare A B).
     Play(play::PlayArgs),
     /// Render one pose (FAP values from --fap N=V) to a PNG.
@@ -122,6 +125,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
         Command::Dump(a) => dump::run(a),
         Command::Rig(a) => rig::run(&a).map(|()| ExitCode::SUCCESS),
         Command::SampleAvatar(a) => rig::run_sample(&a).map(|()| ExitCode::SUCCESS),
+        Command::SampleHuman(a) => human::run(&a).map(|()| ExitCode::SUCCESS),
         Command::Estimate(a) => estimate::run(a),
         Command::EvalLandmarks(a) => eval_landmarks::run(a),
         Command::Play(a) => play::run(&a).map(|()| ExitCode::SUCCESS),

@@ -15,6 +15,7 @@
 
 pub mod build;
 pub mod highlevel;
+pub mod human;
 pub mod io;
 pub mod motion;
 pub mod points;

@@ -1,0 +1,186 @@
+//! The lifelike sample human `samples/human.wrl`: reproducible from `samples/makehuman/`, loadable
+//! by our loader with its meshes, points and tables, animated by the engine as the face units
+//! say (a table at its nominal value gives the unit's vertex positions), and readable by
+//! view3dscene's `tovrmlx3d` when that is installed.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+
+use std::path::Path;
+use std::process::Command;
+use std::sync::OnceLock;
+
+use fba::animate::{Engine, FapState};
+use fba::face::{Avatar, Pose};
+use fba::fap::tables::{fap, fp};
+use fba::rig::human::target::read_target;
+use fba::rig::human::{build_human, human_text, Human};
+use glam::Vec3;
+
+const ASSETS: &str = "samples/makehuman";
+const FILE: &str = "samples/human.wrl";
+
+fn human() -> &'static Human {
+    static H: OnceLock<Human> = OnceLock::new();
+    H.get_or_init(|| build_human(Path::new(ASSETS)).expect("the sample human builds"))
+}
+
+fn loaded() -> &'static Avatar {
+    static A: OnceLock<Avatar> = OnceLock::new();
+    A.get_or_init(|| Avatar::load(Path::new(FILE)).expect("samples/human.wrl loads"))
+}
+
+fn pose(avatar: &Avatar, faps: &[(u8, f64)]) -> Pose {
+    let mut engine = Engine::new(avatar).unwrap();
+    let mut state = FapState::default();
+    for &(f, v) in faps {
+        assert!(state.set(f, v));
+    }
+    engine.update(&state).clone()
+}
+
+fn geometry(avatar: &Avatar, name: &str) -> usize {
+    avatar.geometries.iter().position(|g| g.name == name).unwrap_or_else(|| panic!("no mesh {name}"))
+}
+
+/// (instance, local vertex) of the first mesh with a vertex at `p`.
+fn locate(a: &Avatar, p: Vec3) -> (usize, usize) {
+    for (i, inst) in a.instances.iter().enumerate() {
+        if let Some(k) = a.geometries[inst.geometry].positions.iter().position(|q| (*q - p).length() < 1e-6) {
+            return (i, k);
+        }
+    }
+    panic!("no vertex at {p}");
+}
+
+fn point(a: &Avatar, label: (u8, u8)) -> Vec3 {
+    a.feature_points[fp(label.0, label.1).slot().unwrap()].unwrap()
+}
+
+#[test]
+fn rebuilding_gives_the_committed_file() {
+    let text = human_text(human());
+    let committed = std::fs::read_to_string(FILE).unwrap();
+    assert!(text == committed, "{FILE} is stale: run `fba sample-human` and commit the result");
+}
+
+#[test]
+fn committed_file_has_the_meshes_points_and_tables() {
+    let a = loaded();
+    let names: Vec<&str> = a.geometries.iter().map(|g| g.name.as_str()).collect();
+    for want in ["skin", "lips", "eyelids", "l_eye", "l_iris", "l_pupil", "r_eye", "r_iris", "r_pupil"] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
+    for want in ["upper_teeth", "lower_teeth", "tongue", "upper_lashes", "lower_lashes"] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
+    // The whole body: feet to the top of the head, about 1.69 m.
+    let skin = &a.geometries[geometry(a, "skin")];
+    let (lo, hi) = skin.positions.iter().fold((f32::MAX, f32::MIN), |(l, h), p| (l.min(p.y), h.max(p.y)));
+    assert!((1.6..1.8).contains(&(hi - lo)), "body height {} m", hi - lo);
+    let points = a.feature_points.iter().filter(|p| p.is_some()).count();
+    assert_eq!(points, 83, "every point but 11.5 (hair thickness)");
+    let low: Vec<u8> = a.tables.iter().filter(|t| t.fap_id > 2).map(|t| t.fap_id).collect();
+    assert!(low.len() >= 60, "{} low-level tables", low.len());
+    assert_eq!(a.tables.iter().filter(|t| t.fap_id == 1).count(), 14);
+    assert_eq!(a.tables.iter().filter(|t| t.fap_id == 2).count(), 6);
+    let fapu = a.fapu.unwrap();
+    // MNS0 = 9.15.y - 2.2.y = 18 mm on this head; ES0 (pupil to pupil) = 56 mm.
+    assert!((fapu.mns * 1024.0 - 0.0181).abs() < 0.001, "MNS0 {}", fapu.mns * 1024.0);
+    assert!((fapu.es * 1024.0 - 0.0562).abs() < 0.002, "ES0 {}", fapu.es * 1024.0);
+    // The loaded tables are the built ones.
+    let built = &human().avatar;
+    assert_eq!(a.tables.len(), built.tables.len());
+    for (x, y) in a.tables.iter().zip(&built.tables) {
+        assert_eq!((x.fap_id, x.high_level_select, x.meshes.len()), (y.fap_id, y.high_level_select, y.meshes.len()));
+    }
+}
+
+/// Apply FAP `fap_id` at its nominal value and compare every moved vertex with the face unit.
+fn reproduces(fap_id: u8, unit: &str, weight: f32) {
+    let h = human();
+    let nominal = h.nominal(fap_id).unwrap().positive.unwrap();
+    let a = &h.avatar;
+    let posed = pose(a, &[(fap_id, f64::from(nominal))]);
+    let rest = pose(a, &[]);
+    let target = read_target(&Path::new(ASSETS).join(format!("faceunits/{unit}.target")), 19158).unwrap();
+    let mut compared = 0;
+    let mut largest = 0f32;
+    for (g, src) in h.sources.iter().enumerate() {
+        let inst = a.instances.iter().position(|i| i.geometry == g).unwrap();
+        for (k, s) in src.iter().enumerate() {
+            let Some(v) = s else { continue };
+            let want = target.at(*v) * 0.1 * weight;
+            let got = posed.meshes[inst].positions[k] - rest.meshes[inst].positions[k];
+            assert!(
+                (got - want).length() <= 1.1e-5 + 1e-4 * want.length(),
+                "FAP {fap_id} {unit}: vertex {v}: {got} vs {want}"
+            );
+            if want.length() > 0.0 {
+                compared += 1;
+                largest = largest.max(want.length());
+            }
+        }
+    }
+    assert!(compared > 50 && largest > 1e-3, "FAP {fap_id}: {compared} vertices, largest {largest} m");
+}
+
+#[test]
+fn tables_reproduce_the_face_units_at_their_nominal_values() {
+    reproduces(3, "jawOpen", 1.0);
+    reproduces(19, "eyeBlinkLeft", 1.0);
+    reproduces(12, "mouthSmileLeft", 0.5);
+    reproduces(45, "tongueOut", 1.0);
+    reproduces(14, "jawForward", 1.0);
+}
+
+#[test]
+fn measured_nominals_move_the_feature_point_by_the_standard_amount() {
+    // At its nominal value V a FAP moves its feature point V x FAPU along its direction.
+    let h = human();
+    let a = &h.avatar;
+    let fapu = a.fapu.unwrap();
+    for (fap_id, label) in [(3u8, (2, 1)), (19, (3, 1)), (31, (4, 1)), (12, (2, 4)), (5, (2, 3))] {
+        let info = fap(fap_id).unwrap();
+        let v = f64::from(h.nominal(fap_id).unwrap().positive.unwrap());
+        let (inst, k) = locate(a, point(a, label));
+        let moved = pose(a, &[(fap_id, v)]).meshes[inst].positions[k] - pose(a, &[]).meshes[inst].positions[k];
+        let dir = Vec3::from_array(info.positive_direction.unit_vector().unwrap());
+        let want = v * fapu.size(info.unit);
+        let got = f64::from(moved.dot(dir));
+        assert!((got - want).abs() < 0.01 * want, "FAP {fap_id} at {v}: point {label:?} moved {got} m, want {want}");
+    }
+}
+
+#[test]
+fn the_loaded_file_animates() {
+    let a = loaded();
+    let (inst, k) = locate(a, point(a, (2, 1)));
+    let open = pose(a, &[(3, 1000.0)]);
+    let rest = pose(a, &[]);
+    let drop = rest.meshes[inst].positions[k].y - open.meshes[inst].positions[k].y;
+    assert!(drop > 0.01, "open_jaw 1000 lowers the chin by {drop} m");
+
+    // A blink (FAP 19 at its nominal value) brings the left upper lid margin down to the lower.
+    let (ti, top) = locate(a, point(a, (3, 1)));
+    let (bi, bottom) = locate(a, point(a, (3, 3)));
+    let v = f64::from(human().nominal(19).unwrap().positive.unwrap());
+    let blink = pose(a, &[(19, v)]);
+    let gap_rest = rest.meshes[ti].positions[top].y - rest.meshes[bi].positions[bottom].y;
+    let gap = blink.meshes[ti].positions[top].y - blink.meshes[bi].positions[bottom].y;
+    assert!(gap_rest > 0.008 && gap < 0.0005, "lid gap {gap_rest} m open, {gap} m blinking");
+}
+
+#[test]
+fn view3dscene_reads_the_human() {
+    let Ok(status) = Command::new("tovrmlx3d").arg("--version").output() else {
+        eprintln!("skipped: tovrmlx3d (Debian package view3dscene) is not installed");
+        return;
+    };
+    assert!(status.status.success());
+    let out = Command::new("tovrmlx3d").arg(FILE).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "tovrmlx3d failed: {err}");
+    for line in err.lines().filter(|l| !l.trim().is_empty()) {
+        assert!(line.contains("\"Face\""), "unexpected tovrmlx3d message: {line}");
+    }
+    assert!(!out.stdout.is_empty());
+}
