@@ -214,13 +214,7 @@ impl Ctx<'_> {
             }
             let field = self.side_field(terms)?;
             let v = self.nominal(fap_id, terms, &field, how)?;
-            let v = if matches!(how, Nominal::Fixed(_)) {
-                v
-            } else if positive {
-                v
-            } else {
-                -v
-            };
+            let v = if positive || matches!(how, Nominal::Fixed(_)) { v } else { -v };
             if v <= 0.0 {
                 return Err(HumanError::Build(format!(
                     "FAP {fap_id} ({}): the {} side's units move it the other way (sign in the map is wrong)",
