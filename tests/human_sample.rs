@@ -4,6 +4,8 @@
 //! view3dscene's `tovrmlx3d` when that is installed.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 use std::sync::OnceLock;
@@ -171,11 +173,9 @@ fn the_loaded_file_animates() {
 
 #[test]
 fn view3dscene_reads_the_human() {
-    let Ok(status) = Command::new("tovrmlx3d").arg("--version").output() else {
-        eprintln!("skipped: tovrmlx3d (Debian package view3dscene) is not installed");
+    if !common::require_tool(common::runs("tovrmlx3d"), "tovrmlx3d", "apt-get install view3dscene") {
         return;
-    };
-    assert!(status.status.success());
+    }
     let out = Command::new("tovrmlx3d").arg(FILE).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "tovrmlx3d failed: {err}");
