@@ -22,6 +22,7 @@ fn avatars() -> Vec<PathBuf> {
     let f = root().join("tests/fixtures/vrml");
     vec![
         root().join("samples/avatar.wrl"),
+        root().join("samples/human.wrl"),
         f.join("face_skeleton.wrl"),
         f.join("face_aliases.wrl"),
         f.join("zero_inside_segments.wrl"),

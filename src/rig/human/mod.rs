@@ -255,8 +255,9 @@ fn collapse_linear(mut table: FaceDefTable) -> FaceDefTable {
     table
 }
 
+/// A low-level table (`high_level_select` 1, the field's default, as the loader reads it).
 fn empty_table(fap_id: u8) -> FaceDefTable {
-    FaceDefTable { fap_id, high_level_select: 0, meshes: Vec::new(), transforms: Vec::new() }
+    FaceDefTable { fap_id, high_level_select: 1, meshes: Vec::new(), transforms: Vec::new() }
 }
 
 /// The VRML text of the sample (the notice after the header line).
