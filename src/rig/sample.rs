@@ -49,11 +49,13 @@ pub struct SampleSpec {
     pub comment: Option<serde_json::Value>,
 }
 
-fn material(rgb: [f32; 3], shininess: f32, specular: f32) -> Material {
+/// A material of colour `rgb` with the given shininess and grey specular level.
+pub(crate) fn material(rgb: [f32; 3], shininess: f32, specular: f32) -> Material {
     Material { diffuse: Vec3::from_array(rgb), specular: Vec3::splat(specular), shininess, ..Material::default() }
 }
 
-fn geometry(name: &str, positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, mat: Material) -> Geometry {
+/// A sample mesh: its Coordinate DEF'd `NAME_COORD`, creaseAngle 1.2, two-sided.
+pub(crate) fn geometry(name: &str, positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, mat: Material) -> Geometry {
     Geometry {
         name: name.into(),
         coord_def: Some(format!("{name}_COORD")),

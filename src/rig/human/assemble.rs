@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use glam::{Quat, Vec2, Vec3};
 
 use crate::face::{Geometry, Material};
+use crate::rig::sample::geometry;
 
 use super::obj::BaseMesh;
 use super::settings::{EyeSettings, Mask};
@@ -61,22 +62,9 @@ pub struct Assembly {
     pub lashes: [usize; 2],
 }
 
+/// A material from a colour, through the sample mask's builder (`rig::sample`).
 fn material(rgb: Vec3, shininess: f32, specular: f32) -> Material {
-    Material { diffuse: rgb, specular: Vec3::splat(specular), shininess, ..Material::default() }
-}
-
-fn geometry(name: &str, positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, mat: Material) -> Geometry {
-    Geometry {
-        name: name.into(),
-        coord_def: Some(format!("{name}_COORD")),
-        positions,
-        triangles,
-        corner_uvs: None,
-        normals: None,
-        crease_angle: 1.2,
-        solid: false,
-        material: mat,
-    }
+    crate::rig::sample::material(rgb.to_array(), shininess, specular)
 }
 
 /// Faces (indices into `mesh.faces`) to a geometry: used vertices renumbered in ascending
