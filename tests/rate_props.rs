@@ -9,22 +9,26 @@ use fba::bitstream::{decode, encode_fba, DecoderOptions, EncoderSettings};
 use fba::fap::{FapFrame, FapSequence};
 use proptest::prelude::*;
 
+/// One frame as the held-value check sees it: number, mask, values.
+type Row<'a> = (u32, &'a [bool], &'a [i32]);
+
 /// Held-value worst distance, computed here independently of the library's checker: decoded
 /// frame number d stands for input number first + d; a value not decoded keeps the last one.
-fn held_error_face(input: &FapSequence, decoded: &FapSequence) -> i64 {
-    let first = input.frames.first().map_or(0, |f| f.number);
-    let mut held = [0i32; 68];
-    let mut next = decoded.frames.iter().peekable();
+/// The first `skip` parameters (FAPs 1 and 2 for faces) are not compared.
+fn held_error<'a>(input: &[Row<'a>], decoded: &[Row<'a>], width: usize, skip: usize) -> i64 {
+    let first = input.first().map_or(0, |f| f.0);
+    let mut held = vec![0i32; width];
+    let mut next = decoded.iter().peekable();
     let mut worst = 0;
-    for f in &input.frames {
-        while let Some(d) = next.next_if(|d| d.number <= f.number - first) {
-            for ((h, &m), &v) in held.iter_mut().zip(&d.mask).zip(&d.values) {
+    for &(number, mask, values) in input {
+        while let Some(&(_, dm, dv)) = next.next_if(|d| d.0 <= number - first) {
+            for ((h, &m), &v) in held.iter_mut().zip(dm).zip(dv) {
                 if m {
                     *h = v;
                 }
             }
         }
-        for ((&m, &v), &h) in f.mask.iter().zip(&f.values).zip(&held).skip(2) {
+        for ((&m, &v), &h) in mask.iter().zip(values).zip(&held).skip(skip) {
             if m {
                 worst = worst.max((i64::from(v) - i64::from(h)).abs());
             }
@@ -33,26 +37,20 @@ fn held_error_face(input: &FapSequence, decoded: &FapSequence) -> i64 {
     worst
 }
 
+fn face_rows(s: &FapSequence) -> Vec<Row<'_>> {
+    s.frames.iter().map(|f| (f.number, f.mask.as_slice(), f.values.as_slice())).collect()
+}
+
+fn body_rows(s: &BapSequence) -> Vec<Row<'_>> {
+    s.frames.iter().map(|f| (f.number, f.mask.as_slice(), f.values.as_slice())).collect()
+}
+
+fn held_error_face(input: &FapSequence, decoded: &FapSequence) -> i64 {
+    held_error(&face_rows(input), &face_rows(decoded), 68, 2)
+}
+
 fn held_error_body(input: &BapSequence, decoded: &BapSequence) -> i64 {
-    let first = input.frames.first().map_or(0, |f| f.number);
-    let mut held = vec![0i32; 296];
-    let mut next = decoded.frames.iter().peekable();
-    let mut worst = 0;
-    for f in &input.frames {
-        while let Some(d) = next.next_if(|d| d.number <= f.number - first) {
-            for ((h, &m), &v) in held.iter_mut().zip(&d.mask).zip(&d.values) {
-                if m {
-                    *h = v;
-                }
-            }
-        }
-        for ((&m, &v), &h) in f.mask.iter().zip(&f.values).zip(&held) {
-            if m {
-                worst = worst.max((i64::from(v) - i64::from(h)).abs());
-            }
-        }
-    }
-    worst
+    held_error(&body_rows(input), &body_rows(decoded), 296, 0)
 }
 
 /// Random walks of a few FAPs (values within what fap_quant 0 carries), with gaps in the

@@ -173,6 +173,25 @@ fn slerp(a: Vec3, b: Vec3, t: f32) -> Vec3 {
     (a * ((1.0 - t) * th).sin() + b * (t * th).sin()) / th.sin()
 }
 
+/// Triangles of a UV sphere whose points are: the first pole, `lat - 1` rings of `lon`
+/// points from that pole on, the other pole (`lat >= 2`, `lon >= 3`).
+pub(crate) fn uv_sphere_triangles(lat: u32, lon: u32) -> Vec<[u32; 3]> {
+    let last = 1 + (lat - 1) * lon;
+    let ring = |i: u32, j: u32| 1 + i * lon + (j % lon);
+    let mut t = Vec::new();
+    for j in 0..lon {
+        t.push([0, ring(0, j), ring(0, j + 1)]);
+        t.push([last, ring(lat - 2, j + 1), ring(lat - 2, j)]);
+    }
+    for i in 0..lat - 2 {
+        for j in 0..lon {
+            t.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
+            t.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
+        }
+    }
+    t
+}
+
 /// UV sphere (poles along +-z), `lat` rings, `lon` segments.
 fn sphere(c: Vec3, r: Vec3, lat: u32, lon: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let mut p = vec![c + Vec3::new(0.0, 0.0, r.z)];
@@ -184,19 +203,7 @@ fn sphere(c: Vec3, r: Vec3, lat: u32, lon: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         }
     }
     p.push(c - Vec3::new(0.0, 0.0, r.z));
-    let last = (p.len() - 1) as u32;
-    let mut t = Vec::new();
-    let ring = |i: u32, j: u32| 1 + i * lon + (j % lon);
-    for j in 0..lon {
-        t.push([0, ring(0, j), ring(0, j + 1)]);
-        t.push([last, ring(lat - 2, j + 1), ring(lat - 2, j)]);
-    }
-    for i in 0..lat - 2 {
-        for j in 0..lon {
-            t.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
-            t.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
-        }
-    }
+    let mut t = uv_sphere_triangles(lat, lon);
     orient(&p, &mut t, c);
     (p, t)
 }

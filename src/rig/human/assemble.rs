@@ -111,20 +111,7 @@ fn sphere(c: Vec3, r: f32, axis: Vec3, lat: u32, lon: u32) -> (Vec<Vec3>, Vec<[u
         }
     }
     p.push(c - q * Vec3::Z * r);
-    let last = (p.len() - 1) as u32;
-    let ring = |i: u32, j: u32| 1 + i * lon + (j % lon);
-    let mut t = Vec::new();
-    for j in 0..lon {
-        t.push([0, ring(0, j), ring(0, j + 1)]);
-        t.push([last, ring(lat - 2, j + 1), ring(lat - 2, j)]);
-    }
-    for i in 0..lat - 2 {
-        for j in 0..lon {
-            t.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
-            t.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
-        }
-    }
-    (p, t)
+    (p, crate::rig::sample::uv_sphere_triangles(lat, lon))
 }
 
 /// Spherical cap (centre c, radius r) around `axis`, angular radius `ang`, outward triangles.
