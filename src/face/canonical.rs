@@ -54,6 +54,33 @@ pub fn canonical_scene(scene: &Scene) -> (Scene, Vec<Change>) {
     (Scene { header: scene.header.clone(), statements }, c.changes)
 }
 
+/// The standard name of a field that the loader also accepts under a lenient spelling
+/// (FQ-3, FQ-5).
+fn standard_field_name(node_type: &str, field: &str) -> Option<&'static str> {
+    match (node_type, field) {
+        ("FDP", "textureCoords") => Some("textureCoord"),
+        ("FIT", "graph") => Some("Graph"),
+        _ => None,
+    }
+}
+
+/// A low-level FaceDefTables' `highLevelSelect` outside 1..64 (it selects for FAPs 1 / 2 only).
+fn stray_high_level_select(n: &Node) -> Option<i32> {
+    let low_level = matches!(n.get("fapID"), Some(FieldValue::SFInt32(id)) if *id > 2);
+    match n.get("highLevelSelect") {
+        Some(FieldValue::SFInt32(v)) if low_level && !(1..=64).contains(v) => Some(*v),
+        _ => None,
+    }
+}
+
+/// A FaceDefMesh target that is an IndexedFaceSet rather than its Shape (FQ-4).
+fn geometry_target(n: &Node) -> Option<&NodeRef> {
+    match n.get("faceSceneGraphNode") {
+        Some(FieldValue::SFNode(Some(t))) if n.type_name == "FaceDefMesh" && t.type_name == "IndexedFaceSet" => Some(t),
+        _ => None,
+    }
+}
+
 /// The lenient forms a scene uses, as [`canonical_scene`] would report them, without
 /// rebuilding the tree (for the loader's warnings).
 pub fn lenient_forms(scene: &Scene) -> Vec<Change> {
@@ -70,30 +97,19 @@ fn scan(n: &NodeRef, depth: usize, seen: &mut HashSet<*const Node>, out: &mut Ve
         return;
     }
     let note = |what: String| Change { node: label(n), what };
-    match n.type_name.as_str() {
-        "FDP" if n.get("textureCoords").is_some() => {
-            out.push(note("textureCoords is spelled textureCoord (FQ-3)".into()))
+    for f in &n.fields {
+        if let Some(to) = standard_field_name(&n.type_name, &f.name) {
+            out.push(note(format!("{} is spelled {to}", f.name)));
         }
-        "FIT" if n.get("graph").is_some() => out.push(note("graph is spelled Graph (FQ-5)".into())),
-        "FaceDefMesh" => {
-            if let Some(FieldValue::SFNode(Some(t))) = n.get("faceSceneGraphNode") {
-                if t.type_name == "IndexedFaceSet" {
-                    out.push(note(format!(
-                        "faceSceneGraphNode {} is an IndexedFaceSet; the node table allows its Shape (FQ-4)",
-                        label(t)
-                    )));
-                }
-            }
-        }
-        "FaceDefTables" => {
-            let low_level = matches!(n.get("fapID"), Some(FieldValue::SFInt32(id)) if *id > 2);
-            if let Some(FieldValue::SFInt32(v)) = n.get("highLevelSelect") {
-                if low_level && !(1..=64).contains(v) {
-                    out.push(note(format!("highLevelSelect {v} outside 1..64 (unused by a low-level table)")));
-                }
-            }
-        }
-        _ => {}
+    }
+    if let Some(t) = geometry_target(n) {
+        out.push(note(format!(
+            "faceSceneGraphNode {} is an IndexedFaceSet; the node table allows its Shape (FQ-4)",
+            label(t)
+        )));
+    }
+    if let Some(v) = stray_high_level_select(n) {
+        out.push(note(format!("highLevelSelect {v} outside 1..64 (unused by a low-level table)")));
     }
     for c in n.children() {
         scan(c, depth + 1, seen, out);
@@ -145,11 +161,9 @@ impl Canonicalizer {
         if depth > MAX_DEPTH || !seen.insert(Arc::as_ptr(n)) {
             return;
         }
-        if n.type_name == "FaceDefMesh" {
-            if let Some(FieldValue::SFNode(Some(target))) = n.get("faceSceneGraphNode") {
-                if let Some(shape) = self.shape_of.get(&Arc::as_ptr(target)).cloned() {
-                    self.shape_name(&shape, target);
-                }
+        if let Some(target) = geometry_target(n) {
+            if let Some(shape) = self.shape_of.get(&Arc::as_ptr(target)).cloned() {
+                self.shape_name(&shape, target);
             }
         }
         for child in n.children() {
@@ -186,48 +200,42 @@ impl Canonicalizer {
         }
         let mut out: Node = (**n).clone();
         for f in &mut out.fields {
-            let renamed = match (n.type_name.as_str(), f.name.as_str()) {
-                ("FDP", "textureCoords") => Some("textureCoord"),
-                ("FIT", "graph") => Some("Graph"),
-                _ => None,
-            };
-            if let Some(to) = renamed {
+            if let Some(to) = standard_field_name(&n.type_name, &f.name) {
                 self.changes.push(Change { node: label(n), what: format!("field {} written as {to}", f.name) });
                 f.name = to.to_string();
             }
-            if n.type_name == "FaceDefMesh" && f.name == "faceSceneGraphNode" {
-                if let FieldValue::SFNode(Some(target)) = &f.value {
-                    if target.type_name == "IndexedFaceSet" {
-                        if let Some(shape) = self.shape_of.get(&Arc::as_ptr(target)).cloned() {
-                            let name = self.shape_name(&shape, target);
-                            self.changes.push(Change {
-                                node: label(n),
-                                what: format!(
-                                    "faceSceneGraphNode {} points at its Shape {name} (the node table allows a Shape, FQ-4)",
-                                    label(target)
-                                ),
-                            });
-                            f.value = FieldValue::SFNode(Some(shape));
-                        }
-                    }
-                }
-            }
-            if n.type_name == "FaceDefTables" && f.name == "highLevelSelect" {
-                let low_level = matches!(n.get("fapID"), Some(FieldValue::SFInt32(id)) if *id > 2);
-                if let FieldValue::SFInt32(v) = f.value {
-                    if low_level && !(1..=64).contains(&v) {
-                        self.changes.push(Change {
-                            node: label(n),
-                            what: format!("highLevelSelect {v} left out (range 1..64; only FAPs 1 and 2 use it)"),
-                        });
-                        f.name.clear();
-                    }
-                }
+        }
+        if let Some(target) = geometry_target(n) {
+            if let Some(shape) = self.shape_of.get(&Arc::as_ptr(target)).cloned() {
+                let name = self.shape_name(&shape, target);
+                self.changes.push(Change {
+                    node: label(n),
+                    what: format!(
+                        "faceSceneGraphNode {} points at its Shape {name} (the node table allows a Shape, FQ-4)",
+                        label(target)
+                    ),
+                });
+                out.set("faceSceneGraphNode", FieldValue::SFNode(Some(shape)));
             }
         }
-        out.fields.retain(|f| !f.name.is_empty());
+        if let Some(v) = stray_high_level_select(n) {
+            self.changes.push(Change {
+                node: label(n),
+                what: format!("highLevelSelect {v} left out (range 1..64; only FAPs 1 and 2 use it)"),
+            });
+            out.fields.retain(|f| f.name != "highLevelSelect");
+        }
+        // Child nodes are rebuilt in place; other values were cloned once with the node.
         for f in &mut out.fields {
-            f.value = self.value(&f.value, depth);
+            match &mut f.value {
+                FieldValue::SFNode(Some(c)) => *c = self.node(c, depth + 1),
+                FieldValue::MFNode(cs) => {
+                    for c in cs.iter_mut() {
+                        *c = self.node(c, depth + 1);
+                    }
+                }
+                _ => {}
+            }
         }
         if let Some(name) = self.needs_def.get(&key) {
             out.def = Some(name.clone());
@@ -235,13 +243,5 @@ impl Canonicalizer {
         let rebuilt = Arc::new(out);
         self.done.insert(key, rebuilt.clone());
         rebuilt
-    }
-
-    fn value(&mut self, v: &FieldValue, depth: usize) -> FieldValue {
-        match v {
-            FieldValue::SFNode(Some(n)) => FieldValue::SFNode(Some(self.node(n, depth + 1))),
-            FieldValue::MFNode(ns) => FieldValue::MFNode(ns.iter().map(|n| self.node(n, depth + 1)).collect()),
-            other => other.clone(),
-        }
     }
 }
