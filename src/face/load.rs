@@ -457,7 +457,8 @@ impl Loader {
             .ok_or_else(|| invalid(target_at, what, "faceSceneGraphNode is NULL"))?;
         let geometry = self.mesh_target(target, target_at, what)?;
         let interval_borders = get_ints(m, "intervalBorders").to_vec();
-        validate_borders(&interval_borders).map_err(|r| invalid(offset_of(m, "intervalBorders"), what, r))?;
+        super::model::check_interval_borders(&interval_borders)
+            .map_err(|r| invalid(offset_of(m, "intervalBorders"), what, r))?;
         let n_vertices = self.geometries.get(geometry).map(|g| g.positions.len()).unwrap_or(0);
         let mut coord_index = Vec::new();
         for &c in get_ints(m, "coordIndex") {
@@ -538,12 +539,6 @@ impl Loader {
         };
         Ok(FaceDefTransform { transform, def })
     }
-}
-
-/// intervalBorders: at least two, strictly increasing, 0 within their span (§1.4; the rule
-/// is [`super::model::check_interval_borders`]).
-pub fn validate_borders(b: &[i32]) -> Result<(), String> {
-    super::model::check_interval_borders(b)
 }
 
 fn appearance(app: Option<&NodeRef>) -> Material {
