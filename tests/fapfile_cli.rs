@@ -24,7 +24,8 @@ fn info_reports_frames_rate_and_ranges() {
     assert!(out.contains("rate      25 fps"));
     assert!(out.contains("FAPs used 48"));
     assert!(out.lines().any(|l| l.contains("open_jaw") && l.contains("-6 .. 315")), "{out}");
-    let (code, out, _) = fba(&["fap".as_ref(), "info".as_ref(), "--json".as_ref(), v("fap/anger.fap").as_os_str()]);
+    let (code, out, _) =
+        fba(&["fap".as_ref(), "info".as_ref(), "--json".as_ref(), "-".as_ref(), v("fap/anger.fap").as_os_str()]);
     assert_eq!(code, 0);
     let j: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(j["summary"]["frames"], 108);
@@ -43,6 +44,7 @@ fn compare_exit_status_follows_the_tolerance() {
         "--tolerance".as_ref(),
         "85".as_ref(),
         "--json".as_ref(),
+        "-".as_ref(),
     ]);
     assert_eq!(code, 0, "{out}");
     let j: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -73,6 +75,7 @@ fn convert_resamples_and_round_trips() {
         "fap".as_ref(),
         "convert".as_ref(),
         v("fap/anger.fap").as_os_str(),
+        "-o".as_ref(),
         up.as_os_str(),
         "--fps".as_ref(),
         "50".as_ref(),
@@ -82,6 +85,7 @@ fn convert_resamples_and_round_trips() {
         "fap".as_ref(),
         "convert".as_ref(),
         up.as_os_str(),
+        "-o".as_ref(),
         down.as_os_str(),
         "--fps".as_ref(),
         "25".as_ref(),
@@ -96,6 +100,7 @@ fn convert_resamples_and_round_trips() {
         "fap".as_ref(),
         "convert".as_ref(),
         v("fap/anger.fap").as_os_str(),
+        "-o".as_ref(),
         greta.as_os_str(),
         "--greta".as_ref(),
     ]);

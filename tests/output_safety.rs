@@ -120,7 +120,7 @@ fn fap_convert_keeps_output_on_bad_input() {
     let case = Case {
         what: "fba fap convert",
         input_name: "in.fap",
-        args: &["fap", "convert", "{in}", "{out}"],
+        args: &["fap", "convert", "{in}", "-o", "{out}"],
         output_name: "out.fap",
     };
     check(&case, &small_fap(), &[b"", b"2.1 t 25 1\n1 1\n", b"\xff\xff\xff\xff"]);

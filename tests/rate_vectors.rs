@@ -72,7 +72,8 @@ fn cli_writes_reports_and_refuses_impossible_requests() {
     let dir = tempfile::tempdir().unwrap();
     let input = common::vector_dir().join("fap/anger.fap");
     let out = dir.path().join("anger.fba");
-    let run = fba().arg("encode").arg(&input).args(["--max-error", "100", "--json", "-o"]).arg(&out).output().unwrap();
+    let run =
+        fba().arg("encode").arg(&input).args(["--max-error", "100", "--json", "-", "-o"]).arg(&out).output().unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(report["input_frames"], 108);
@@ -97,7 +98,8 @@ fn cli_writes_reports_and_refuses_impossible_requests() {
     let run = fba().arg("encode").arg(&input).args(["--max-error", "100", "--quant", "2"]).output().unwrap();
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success() && err.contains("quantiser 2 (--quant / --bap-quant) is too coarse"), "{err}");
-    let run = fba().arg("encode").arg(&input).args(["--max-error", "100", "--quant", "1", "--json"]).output().unwrap();
+    let run =
+        fba().arg("encode").arg(&input).args(["--max-error", "100", "--quant", "1", "--json", "-"]).output().unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert!(report["segments"].as_array().unwrap().iter().all(|s| s["fap_quant"] == 1 || s["intra"] == false));
@@ -116,7 +118,7 @@ fn cli_writes_reports_and_refuses_impossible_requests() {
 
     // Per-group limits: the jaw group tight, the rest loose.
     std::fs::write(&lim, "default 340\ngroup 2 20\n").unwrap();
-    let run = fba().arg("encode").arg(&input).arg("--error-file").arg(&lim).arg("--json").output().unwrap();
+    let run = fba().arg("encode").arg(&input).arg("--error-file").arg(&lim).args(["--json", "-"]).output().unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let group2 = report["group_error"][0][1].as_i64().unwrap();

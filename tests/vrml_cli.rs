@@ -19,7 +19,7 @@ fn fba() -> Command {
 
 #[test]
 fn inspect_json_lists_instances_feature_points_and_faps() {
-    let out = fba().args(["inspect", "--json"]).arg(fixture("face_skeleton.wrl")).output().unwrap();
+    let out = fba().args(["inspect", "--json", "-"]).arg(fixture("face_skeleton.wrl")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let meshes = v["meshes"].as_array().unwrap();
@@ -41,7 +41,7 @@ fn inspect_json_lists_instances_feature_points_and_faps() {
 
 #[test]
 fn inspect_counts_proto_instances() {
-    let out = fba().args(["inspect", "--json"]).arg(fixture("syntax_tour.wrl")).output().unwrap();
+    let out = fba().args(["inspect", "--json", "-"]).arg(fixture("syntax_tour.wrl")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // TABLE holds TOP, two Leg PROTO instances and TOP again; TABLE is USEd once more.

@@ -20,6 +20,7 @@ pub mod clock;
 pub mod deform;
 pub mod engine;
 pub mod fit;
+#[cfg(any(test, feature = "testing"))]
 pub mod fixture;
 #[doc(hidden)]
 pub mod highlevel;

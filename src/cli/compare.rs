@@ -34,9 +34,9 @@ pub struct CompareArgs {
     /// Largest absolute value difference accepted.
     #[arg(long, default_value_t = 0)]
     pub tolerance: u64,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 fn is_bap(p: &Path) -> bool {
@@ -62,10 +62,11 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     };
     let ok = c.within(args.tolerance);
     let mut out = String::new();
-    if args.json {
+    if let Some(j) = &args.json {
         let v = serde_json::json!({ "within_tolerance": ok, "tolerance": args.tolerance, "comparison": c });
-        outln!(out, "{}", serde_json::to_string_pretty(&v)?);
-    } else {
+        super::json::write(j, &serde_json::to_string_pretty(&v)?)?;
+    }
+    if super::json::text_wanted(args.json.as_deref()) {
         outln!(out, "{} {} vs {}", c.kind, args.a.display(), args.b.display());
         outln!(out, "frames        {} vs {}", c.frames.0, c.frames.1);
         outln!(out, "frame rates   {} vs {}", c.frame_rates.0, c.frame_rates.1);

@@ -1,4 +1,4 @@
-//! `fba decode IN.fba [-o OUT.fap] [--bap OUT.bap] [--json]`: argument conversion only; the work is
+//! `fba decode IN.fba [-o OUT.fap] [--bap OUT.bap] [--json FILE]`: argument conversion only; the work is
 //! [`crate::bitstream::decode`].
 
 use std::path::PathBuf;
@@ -13,15 +13,16 @@ use crate::bitstream::{self, DecoderOptions, Rewind};
 pub struct DecodeArgs {
     /// Input `.fba` stream.
     pub input: PathBuf,
-    /// Output file (`.fap`, or JSON with --json); stdout when omitted.
+    /// Output `.fap` file; stdout when omitted (and --json does not take stdout).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Write the body part (BAPs) to this `.bap` file.
     #[arg(long)]
     pub bap: Option<PathBuf>,
-    /// Write JSON (frames with metadata) instead of a `.fap` file.
-    #[arg(long)]
-    pub json: bool,
+    /// Write the decode report (frames with metadata, warnings, errors, resynchronisations) as
+    /// JSON to FILE (`-`: stdout, in place of the `.fap` text).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
     /// Fail at the first error (no resynchronisation at the next plane start code + I frame)
     /// and reject what the visage decoder tolerates (wrong marker and stuffing bits).
     #[arg(long)]
@@ -66,7 +67,8 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         );
     }
     let has_faps = !out.sequence.frames.is_empty() || out.body.frames.is_empty();
-    let text = if a.json {
+    let mut stdout_report = None;
+    if let Some(j) = a.json.as_ref().filter(|j| write || super::json::is_stdout(j)) {
         let v = serde_json::json!({
             "sequence": out.sequence,
             "body": out.body,
@@ -75,17 +77,20 @@ pub fn run(a: DecodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             "error": out.error.as_ref().map(|e| e.to_string()),
             "resyncs": out.resyncs,
         });
-        serde_json::to_string_pretty(&v)? + "\n"
-    } else {
-        crate::fap::file::write_fap(&out.sequence)
-    };
+        stdout_report = super::json::add(&mut outputs, j, &serde_json::to_string_pretty(&v)?)?;
+    }
     match &a.output {
         Some(_) if !write => {}
-        Some(p) => outputs.add(p, text.as_bytes())?,
-        None if has_faps || a.json => super::dump::print_stdout(&text)?,
+        Some(p) => outputs.add(p, crate::fap::file::write_fap(&out.sequence).as_bytes())?,
+        None if has_faps && super::json::text_wanted(a.json.as_deref()) => {
+            super::dump::print_stdout(&crate::fap::file::write_fap(&out.sequence))?
+        }
         None => {}
     }
     outputs.commit()?;
+    if let Some(r) = stdout_report {
+        super::dump::print_stdout(&r)?;
+    }
     for w in &out.warnings {
         eprintln!("fba: warning: {}: {w}", a.input.display());
     }

@@ -1,4 +1,4 @@
-//! `fba dump IN.fba [--json]`: the decoder's syntax trace ([`crate::bitstream::dump`]).
+//! `fba dump IN.fba [--json FILE]`: the decoder's syntax trace ([`crate::bitstream::dump`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -12,21 +12,21 @@ use crate::bitstream::{self, DecoderOptions};
 pub struct DumpArgs {
     /// Input `.fba` stream.
     pub input: PathBuf,
-    /// JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 /// Run `fba dump`; exit status 1 when the stream has an error (the trace up to it is printed).
 pub fn run(a: DumpArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let bytes = crate::io::read_file(&a.input)?;
     let out = bitstream::decode(&bytes, &DecoderOptions { trace: true, ..DecoderOptions::default() });
-    let text = if a.json {
-        serde_json::to_string_pretty(&bitstream::dump::to_json(&out))? + "\n"
-    } else {
-        bitstream::dump::to_text(&out)
-    };
-    print_stdout(&text)?;
+    if let Some(j) = &a.json {
+        super::json::write(j, &serde_json::to_string_pretty(&bitstream::dump::to_json(&out))?)?;
+    }
+    if super::json::text_wanted(a.json.as_deref()) {
+        print_stdout(&bitstream::dump::to_text(&out))?;
+    }
     Ok(if out.error.is_some() { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
 

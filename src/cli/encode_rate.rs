@@ -32,9 +32,9 @@ pub struct RateArgs {
     /// At most this many frames between I frames (random access).
     #[arg(long, value_name = "FRAMES")]
     pub seek_interval: Option<usize>,
-    /// Print what rate control chose as JSON.
-    #[arg(long)]
-    pub json: bool,
+    /// Write what rate control chose as JSON to FILE (`-`: stdout, in place of the text).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 impl RateArgs {
@@ -108,16 +108,23 @@ pub fn run(
     for w in &out.report.warnings {
         eprintln!("fba: warning: {w}");
     }
+    // The stream and the JSON report are written together: both or neither.
+    let mut outputs = crate::io::OutputSet::new();
     if let Some(p) = &a.output {
-        crate::io::write_atomic(p, &out.encoded.bytes)?;
+        outputs.add(p, &out.encoded.bytes)?;
     }
-    if r.json {
+    let mut stdout_report = None;
+    if let Some(j) = &r.json {
         let mut v = serde_json::to_value(&out.report)?;
         if let (Some(n), Some(obj)) = (&bitrate_note, v.as_object_mut()) {
             obj.insert("bitrate".into(), serde_json::Value::String(n.clone()));
         }
-        sayln!("{}", serde_json::to_string_pretty(&v)?);
-    } else {
+        stdout_report = crate::cli::json::add(&mut outputs, j, &serde_json::to_string_pretty(&v)?)?;
+    }
+    outputs.commit()?;
+    if let Some(text) = stdout_report {
+        crate::cli::stdout::write_or_exit(&text);
+    } else if crate::cli::json::text_wanted(r.json.as_deref()) {
         if let Some(n) = &bitrate_note {
             sayln!("{n}");
         }

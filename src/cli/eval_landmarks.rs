@@ -26,8 +26,8 @@ pub struct EvalLandmarksArgs {
     /// Print every face.
     #[arg(long)]
     pub per_face: bool,
-    /// Write the full report as JSON.
-    #[arg(long)]
+    /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
+    #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
 }
 
@@ -39,6 +39,15 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         mesh_passes: a.passes,
         ..EstimatorOptions::default()
     })?;
+    let text = super::json::text_wanted(a.json.as_deref());
+    // The text report, left out when the JSON goes to stdout.
+    macro_rules! say {
+        ($($arg:tt)*) => {
+            if text {
+                sayln!($($arg)*)
+            }
+        };
+    }
     let mut all = Vec::new();
     let mut reports = Vec::new();
     for xml in &a.xml {
@@ -46,21 +55,17 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         if a.per_face {
             for f in &r.faces {
                 match (f.nme, &f.error) {
-                    (Some(n), _) => sayln!(
-                        "{} #{}: NME {:.4}{}",
-                        f.image,
-                        f.index,
-                        n,
-                        if f.detected { "" } else { " (box-seeded)" }
-                    ),
-                    (None, Some(e)) => sayln!("{} #{}: failed: {e}", f.image, f.index),
-                    _ => sayln!("{} #{}: no shared points", f.image, f.index),
+                    (Some(n), _) => {
+                        say!("{} #{}: NME {:.4}{}", f.image, f.index, n, if f.detected { "" } else { " (box-seeded)" })
+                    }
+                    (None, Some(e)) => say!("{} #{}: failed: {e}", f.image, f.index),
+                    _ => say!("{} #{}: no shared points", f.image, f.index),
                 }
             }
         }
         let ok = r.faces.iter().filter(|f| f.nme.is_some()).count();
         let det = r.faces.iter().filter(|f| f.detected).count();
-        sayln!(
+        say!(
             "{}: method {}, {} faces, {ok} evaluated, {det} detected, mean NME {}, median {}",
             xml.display(),
             r.method,
@@ -72,15 +77,15 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         reports.push(r);
     }
     if a.xml.len() > 1 && !all.is_empty() {
-        sayln!("overall: {} faces, mean NME {:.4}", all.len(), all.iter().sum::<f32>() / all.len() as f32);
+        say!("overall: {} faces, mean NME {:.4}", all.len(), all.iter().sum::<f32>() / all.len() as f32);
     }
     if let Some(r) = reports.first() {
         let pp: Vec<String> = r.per_point.iter().map(|(id, e)| format!("{id} {e:.3}")).collect();
-        sayln!("per point ({}): {}", a.xml.first().map(|p| p.display().to_string()).unwrap_or_default(), pp.join(", "));
+        say!("per point ({}): {}", a.xml.first().map(|p| p.display().to_string()).unwrap_or_default(), pp.join(", "));
     }
     if let Some(j) = &a.json {
         let text = serde_json::to_string_pretty(&reports)?;
-        crate::io::write_atomic(j, text.as_bytes())?;
+        super::json::write(j, &text)?;
     }
     Ok(ExitCode::SUCCESS)
 }

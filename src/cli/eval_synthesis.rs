@@ -18,12 +18,12 @@ pub struct EvalSynthesisArgs {
     /// Expression set file (`docs/synthesis-eval.md`); default: the built-in set.
     #[arg(long)]
     pub set: Option<PathBuf>,
-    /// Write the full report as JSON.
-    #[arg(long)]
+    /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
+    #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Picture side in pixels (square pictures).
-    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(64..=2048))]
-    pub side: u32,
+    /// Picture size WxH: square, 64x64 to 2048x2048.
+    #[arg(long, default_value = "480x480", value_parser = parse_square_size)]
+    pub size: u32,
     /// Lip contours estimated: outer (default; right for avatars whose inner and outer lip
     /// FAPs move the same vertices), inner or both.
     #[arg(long, default_value = "outer", value_parser = |s: &str| s.parse::<LipContours>())]
@@ -37,16 +37,43 @@ pub fn run(a: EvalSynthesisArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         None => set::builtin(),
     };
     let avatar = load_avatar(&a.avatar)?;
-    let mut opts = EvalOptions { side: a.side, ..EvalOptions::default() };
+    let mut opts = EvalOptions { side: a.size, ..EvalOptions::default() };
     opts.play.textures = load_textures(&avatar, &a.avatar);
     opts.sequence.faps.lips = a.lips;
     let est = Estimator::new(EstimatorOptions::default())?;
     let name = a.avatar.display().to_string();
     let report = evaluate(&est, &avatar, &name, &cases, &opts, &mut |_, _| {})?;
-    crate::cli::stdout::write_or_exit(&report.text());
+    if super::json::text_wanted(a.json.as_deref()) {
+        crate::cli::stdout::write_or_exit(&report.text());
+    }
     if let Some(j) = &a.json {
         let text = serde_json::to_string_pretty(&report)?;
-        crate::io::write_atomic(j, text.as_bytes())?;
+        super::json::write(j, &text)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--size WxH` of the rendered cases: square, as the evaluation's cases are framed in a square.
+fn parse_square_size(text: &str) -> Result<u32, String> {
+    let (w, h) = crate::render::parse_size(text).map_err(|e| e.to_string())?;
+    if w != h {
+        return Err(format!("{w}x{h} is not square: the cases are rendered in a square picture"));
+    }
+    if !(64..=2048).contains(&w) {
+        return Err(format!("{w}x{h}: give 64x64 to 2048x2048"));
+    }
+    Ok(w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_square_size;
+
+    #[test]
+    fn size_is_square_wxh_in_range() {
+        assert_eq!(parse_square_size("480x480"), Ok(480));
+        assert!(parse_square_size("640x480").unwrap_err().contains("not square"));
+        assert!(parse_square_size("32x32").unwrap_err().contains("64x64"));
+        assert!(parse_square_size("480").is_err());
+    }
 }

@@ -38,15 +38,16 @@ pub enum FapCommand {
     Info {
         /// The `.fap` file.
         file: PathBuf,
-        /// Print JSON instead of text.
-        #[arg(long)]
-        json: bool,
+        /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
     },
     /// Convert a `.fap` file (any dialect) to a standard one, optionally at another rate.
     Convert {
         /// Input `.fap` (standard or Greta dialect).
         input: PathBuf,
         /// Output `.fap`.
+        #[arg(short, long)]
         output: PathBuf,
         /// Resample to this frame rate.
         #[arg(long)]
@@ -70,7 +71,7 @@ pub fn run(args: FapArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
                 eprintln!("fba: warning: {}: {w}", file.display());
             }
             let s = summarize(&f.sequence);
-            if json {
+            if let Some(j) = &json {
                 let v = serde_json::json!({
                     "file": file.display().to_string(),
                     "version": f.version,
@@ -78,9 +79,10 @@ pub fn run(args: FapArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
                     "declared_frames": f.declared_frames,
                     "summary": s,
                 });
-                outln!(out, "{}", serde_json::to_string_pretty(&v)?);
-                flush_out(&out);
-                return Ok(ExitCode::SUCCESS);
+                super::json::write(j, &serde_json::to_string_pretty(&v)?)?;
+                if !super::json::text_wanted(Some(j)) {
+                    return Ok(ExitCode::SUCCESS);
+                }
             }
             outln!(out, "file      {}", file.display());
             outln!(out, "name      {}", s.name);

@@ -1,4 +1,4 @@
-//! `fba inspect FILE.wrl [--json]`: meshes, feature points and what each FAP moves.
+//! `fba inspect FILE.wrl [--json FILE]`: meshes, feature points and what each FAP moves.
 
 use std::path::PathBuf;
 
@@ -14,9 +14,9 @@ use crate::fap::FeaturePointId;
 pub struct InspectArgs {
     /// VRML97 file (.wrl) to inspect.
     pub file: PathBuf,
-    /// Print a JSON object instead of text.
-    #[arg(long)]
-    pub json: bool,
+    /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 /// One rendered Shape instance.
@@ -146,8 +146,10 @@ pub fn report(avatar: &Avatar, load: &LoadReport) -> InspectReport {
 pub fn run(args: &InspectArgs) -> Result<(), Box<dyn std::error::Error>> {
     let (avatar, load) = load_file(&args.file)?;
     let r = report(&avatar, &load);
-    if args.json {
-        sayln!("{}", serde_json::to_string_pretty(&r)?);
+    if let Some(j) = &args.json {
+        super::json::write(j, &serde_json::to_string_pretty(&r)?)?;
+    }
+    if !super::json::text_wanted(args.json.as_deref()) {
         return Ok(());
     }
     sayln!("{}: {} mesh instance(s)", args.file.display(), r.meshes.len());

@@ -27,8 +27,10 @@ pub mod eval_landmarks;
 pub mod eval_synthesis;
 pub mod export;
 pub mod fap;
+pub mod help;
 pub mod human;
 pub mod inspect;
+pub mod json;
 pub mod limits;
 pub mod play;
 pub mod render;
@@ -38,7 +40,7 @@ pub mod vrml;
 
 /// MPEG-4 Face and Body Animation toolchain.
 #[derive(Debug, Parser)]
-#[command(name = "fba", version, about, long_about = None)]
+#[command(name = "fba", version, about, long_about = None, help_template = help::template())]
 pub struct Cli {
     /// Subcommand.
     #[command(subcommand)]

@@ -10,6 +10,7 @@ pub mod font;
 pub mod output;
 pub mod play;
 pub mod raster;
+#[cfg(any(test, feature = "testing"))]
 pub mod synthetic;
 pub mod texture;
 

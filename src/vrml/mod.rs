@@ -18,6 +18,7 @@ pub mod limits;
 pub mod nodes;
 pub mod parser;
 pub mod proto;
+#[cfg(any(test, feature = "testing"))]
 pub mod synth;
 pub mod tree;
 pub mod values;
