@@ -6,6 +6,7 @@
 //! [`render`] / [`export`].
 
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 // No panics on any input: no unwrap/expect, and no indexing or slicing that can go out of
 // bounds (each exception is an `allow` with its bound written beside it).
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing))]

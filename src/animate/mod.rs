@@ -1,4 +1,4 @@
-//! The animation engine: a [`Pose`](crate::face::Pose) from FAP frames.
+//! The animation engine: a [`crate::face::Pose`] from FAP frames.
 //!
 //! Pipeline of one frame (vrml-face-nodes.md §3.1: "FIT first, then all FaceDefMesh
 //! displacements, then FaceDefTransform updates"):

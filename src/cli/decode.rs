@@ -1,5 +1,5 @@
 //! `fba decode IN.fba [-o OUT.fap] [--bap OUT.bap] [--json FILE]`: argument conversion only; the work is
-//! [`crate::bitstream::decode`].
+//! [`crate::bitstream::decode()`].
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -1,5 +1,5 @@
 //! `fba encode [IN.fap] [--bap IN.bap] [--epf RUN.epf] -o OUT.fba`: argument conversion only;
-//! the work is [`crate::bitstream::encode`] (or [`crate::bitstream::epf`] with `--epf`).
+//! the work is [`crate::bitstream::encode()`] (or [`crate::bitstream::epf`] with `--epf`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;

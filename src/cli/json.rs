@@ -1,7 +1,7 @@
 //! `--json FILE`: one meaning in every subcommand. It is the command's report as JSON, written
 //! to FILE atomically, or to stdout when FILE is `-`. On stdout the JSON takes the place of the
 //! text report, so the stream stays parseable. Where a command has other output files, the
-//! report joins their [`OutputSet`](crate::io::OutputSet): they are all written, or none is.
+//! report joins their [`crate::io::OutputSet`]: they are all written, or none is.
 
 use std::path::Path;
 

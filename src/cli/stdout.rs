@@ -18,7 +18,7 @@ pub fn write(text: &str) -> std::io::Result<bool> {
     }
 }
 
-/// [`write`], ending the process on a closed pipe (quietly) or another error (with a message).
+/// [`write()`], ending the process on a closed pipe (quietly) or another error (with a message).
 pub fn write_or_exit(text: &str) {
     match write(text) {
         Ok(true) => {}

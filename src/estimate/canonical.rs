@@ -238,7 +238,7 @@ const EYE_LIDS: [(FeaturePointId, [FeaturePointId; 2], [FeaturePointId; 2]); 2] 
 pub const MEAN_IRIS_RADIUS_CM: f32 = 0.585;
 
 /// How the canonical face is made into the standard's neutral face (vrml-face-nodes.md §4.3,
-/// [V] p.7: "eyelids tangent to the iris ... lips closed and horizontal").
+/// \[V\] p.7: "eyelids tangent to the iris ... lips closed and horizontal").
 ///
 /// The MediaPipe canonical face is not neutral in that sense: its inner lips are parted by
 /// 0.55 cm at the midline (0.47 cm at 2.6-2.9) and its eyelids are 0.67 cm apart, about 60 %

@@ -152,7 +152,7 @@ pub struct FaceDefMesh {
     pub interval_borders: Vec<i32>,
     /// Vertex indices into the geometry's positions.
     pub coord_index: Vec<u32>,
-    /// Vertex-major: for coord_index[v], intervals 0..k-1 at `v * k + j`.
+    /// Vertex-major: for `coord_index[v]`, intervals 0..k-1 at `v * k + j`.
     pub displacements: Vec<Vec3>,
 }
 

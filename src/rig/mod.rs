@@ -1,7 +1,7 @@
 //! `fba rig`: FaceDefTables for any head from its MPEG-4 feature points.
 //!
 //! Input: the neutral head as geometries (skin plus optional eye, teeth, tongue and mouth
-//! meshes) and a [`points::PointsFile`]. Output: an [`Avatar`] with a head Transform centred at
+//! meshes) and a [`points::PointsFile`]. Output: an [`crate::face::Avatar`] with a head Transform centred at
 //! 7.1, one Transform per eyeball centred at its centre, the 84 feature points, and one
 //! FaceDefTable per rigged FAP, plus a [`report::RigReport`].
 //!

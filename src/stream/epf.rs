@@ -21,7 +21,7 @@
 //!   "min" makes the visage encoder write garbage codes).
 //! - There are no BAP default ranges (VQ-34): [`EpfFile::check_bap_ranges`] finds I frames
 //!   coding BAPs without any range signalled so far.
-//! - `FRR <frame number>` in the [VO] documentation means `FFR` (VQ-26 erratum); the reader
+//! - `FRR <frame number>` in the \[VO\] documentation means `FFR` (VQ-26 erratum); the reader
 //!   accepts only the three-argument `FRR` of the encoder.
 
 use std::path::Path;

@@ -153,7 +153,16 @@ pub enum Motion {
     Head([f32; 3]),
     /// Translation along the FAP direction, 1 at feature point `fp` falling (cosine) to 0 at
     /// `radius` metres; with `Some(side)` only that side beyond the ear root (10.1 / 10.2).
-    Falloff { part: Part, fp: &'static str, radius: f32, ear: Option<Side> },
+    Falloff {
+        /// The part of the human whose vertices move.
+        part: Part,
+        /// The feature point at the centre of the falloff.
+        fp: &'static str,
+        /// Radius in metres where the motion reaches 0.
+        radius: f32,
+        /// Only this side beyond the ear root, for the ear FAPs.
+        ear: Option<Side>,
+    },
 }
 
 /// (FAP, motion). 23-26 here are the eyeball turns; their lid motion is in [`UNIT_FAPS`].
