@@ -74,15 +74,7 @@ pub fn parse_bap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<B
         let raw = reader
             .read_frame(index, &allowed, |mask| mask.iter().filter(|&&m| m).count())
             .map_err(|e| hint_version(e, columns, &header.version))?;
-        let number = text::parse_frame_number(&ctx, &raw.number, index, opts, &mut warnings)?;
-        if let Some(prev) = last_number {
-            if number <= prev {
-                warnings.add("order", raw.number.line, || {
-                    format!("frame {index}: frame number {number} does not increase (previous {prev})")
-                });
-            }
-        }
-        last_number = Some(number);
+        let number = text::ordered_frame_number(&ctx, &raw.number, index, &mut last_number, opts, &mut warnings)?;
         let mut frame = BapFrame::new(number);
         let mut vals = raw.values.iter();
         for (i, _) in raw.mask.iter().enumerate().filter(|(_, &m)| m) {
@@ -102,11 +94,7 @@ pub fn parse_bap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<B
         seq.frames.push(frame);
         index += 1;
     }
-    if seq.frames.len() as u64 != header.frame_count {
-        warnings.add("count", header.line, || {
-            format!("header announces {} frames, the file has {}", header.frame_count, seq.frames.len())
-        });
-    }
+    text::check_frame_count(&header, seq.frames.len(), &mut warnings);
     Ok(BapFile {
         version: header.version,
         columns,

@@ -9,16 +9,14 @@ use super::arith::{ArithDecoder, ArithError};
 use super::bits::{peek_position, BitReader, EndOfData};
 use super::error::{DecodeError, ErrorKind};
 use super::model::{AdaptiveModel, CumTable, FenwickModel};
+use super::paramset::{Baps, ParamSet, ParamState};
 use super::settings::DecoderOptions;
 use super::state::{BodyState, FaceState, EXPRESSION_FIELDS, MAX_EXPRESSION, MAX_VISEME, VISEME_FIELDS};
 use super::syntax::{
     is_plane_start_code, BodyIntraHeader, FaceIntraHeader, MaskType, PlaneHeader, TimeCode, DCT_CODING_TYPE, END_CODE,
     FBA_OBJECT_START_CODE, LEGACY_OBJECT_START_CODE, RANGE_BLOCK_NAMES, STUFFING_BYTE,
 };
-use crate::bap::tables::{bap_label, NUM_BAPS};
 use crate::bap::{BapFrame, BapSequence};
-use crate::fap::frame::fap_label;
-use crate::fap::tables::{GROUP_START, NUM_FAPS};
 use crate::fap::{ExpressionParams, FapFrame, FapSequence, VisemeParams};
 
 /// Frame rate before any header sets one (VQ-5).
@@ -287,7 +285,7 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
                 if PlaneHeader::read(&mut probe).is_ok_and(|h| h.is_intra && (h.has_faps() || h.has_baps())) {
                     let frames_lost = 1 + skipped_start_codes;
                     self.resyncs.push(Resync { error, resumed_at: at, frames_lost });
-                    self.face.seen_intra = false;
+                    self.face.params.seen_intra = false;
                     self.body.seen_intra = false;
                     self.next_number = self.next_number.saturating_add(frames_lost as u64);
                     // The main loop peeks one byte past an aligned position (§1.2).
@@ -420,41 +418,30 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             if h.coding_type == DCT_CODING_TYPE {
                 return Err(DecodeError::UnsupportedDct { bit: self.r.pos() - 1, frame: index });
             }
-            self.face.begin_intra(i32::from(h.fap_quant), h.mask(), h.interpolate_groups());
+            self.face.begin_intra(i32::from(h.fap_quant), &h.mask(), h.interpolate_groups());
             h.read_ranges(&mut self.r).map_err(truncated("the new-range blocks"))?;
-            for (k, (block, block_name)) in h.ranges.iter().zip(RANGE_BLOCK_NAMES).enumerate() {
-                if let Some(b) = block {
-                    if !b.markers_ok {
-                        if self.opts.strict {
-                            return Err(DecodeError::Marker { bit: at, frame: index, what: "range block" });
-                        }
-                        self.warnings
-                            .push(format!("frame {index}: {block_name} range block marker bit is 0 (ignored)"));
-                    }
-                    self.face.apply_range_codes(k, &b.codes);
-                }
-            }
+            let blocks = h.ranges.each_ref().map(|b| b.as_ref().map(|b| (b.codes.as_slice(), b.markers_ok)));
+            apply_range_blocks(&mut self.face.params, blocks, self.opts, &mut self.warnings, index, at)?;
             self.face.reset_models();
+            self.face.params.seen_intra = true;
             if tr.on {
                 tr.ranges = self
                     .face
-                    .mask
-                    .iter()
-                    .zip(&self.face.ranges)
-                    .enumerate()
-                    .skip(2)
-                    .filter(|(_, (&masked, _))| masked)
-                    .map(|(i, (_, r))| (i as u8 + 1, r.i_min, r.i_max, r.p_min, r.p_max))
+                    .params
+                    .masked_ranges()
+                    .map(|(i, r)| (i as u8 + 1, r.i_min, r.i_max, r.p_min, r.p_max))
                     .collect();
             }
             tr.face_intra = Some(h);
-        } else if !self.face.seen_intra {
+        } else if !self.face.params.seen_intra {
             return Err(DecodeError::PFrameBeforeIntra { bit: self.r.pos(), frame: index });
         }
 
-        frame.mask = self.face.mask;
+        for (m, &v) in frame.mask.iter_mut().zip(&self.face.params.mask) {
+            *m = v;
+        }
         frame.interpolate_groups = self.face.interpolate_groups;
-        if self.face.mask[0] {
+        if frame.mask[0] {
             let vals = self.high_level_segment(index, intra, 1, tr)?;
             let def = self.r.read_bit().map_err(truncated("viseme_def"))?;
             tr.raw("viseme_def", def);
@@ -465,7 +452,7 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
                 def,
             };
         }
-        if self.face.mask[1] {
+        if frame.mask[1] {
             let vals = self.high_level_segment(index, intra, 2, tr)?;
             let init_face = self.r.read_bit().map_err(truncated("init_face"))?;
             let def = self.r.read_bit().map_err(truncated("expression_def"))?;
@@ -480,7 +467,7 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
                 def,
             };
         }
-        self.low_level_segment(index, intra, frame, tr)
+        param_segment(&mut self.r, self.opts, &mut self.face.params, index, intra, &mut frame.values, tr)
     }
 
     /// A viseme/expression field must fit a `u8`; strict mode also enforces the select
@@ -581,36 +568,24 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             if h.coding_type == DCT_CODING_TYPE {
                 return Err(DecodeError::UnsupportedDct { bit: self.r.pos() - 5, frame: index });
             }
-            self.body.bap_quant = i32::from(h.bap_quant);
-            self.body.mask = h.mask();
+            self.body.begin_intra(i32::from(h.bap_quant), &h.mask());
             h.read_ranges(&mut self.r).map_err(truncated("the BAP range blocks"))?;
-            for (k, (block, block_name)) in h.ranges.iter().zip(RANGE_BLOCK_NAMES).enumerate() {
-                if let Some(b) = block {
-                    if !b.markers_ok {
-                        if self.opts.strict {
-                            return Err(DecodeError::Marker { bit: at, frame: index, what: "BAP range block" });
-                        }
-                        self.warnings
-                            .push(format!("frame {index}: BAP {block_name} range block marker bit is 0 (ignored)"));
-                    }
-                    self.body.apply_range_codes(k, &b.codes);
-                }
-            }
+            let blocks = h.ranges.each_ref().map(|b| b.as_ref().map(|b| (b.codes.as_slice(), b.markers_ok)));
+            apply_range_blocks(&mut self.body, blocks, self.opts, &mut self.warnings, index, at)?;
             if let Some(b) = self.body.unsignalled() {
-                return Err(DecodeError::UnsignalledBapRange { bit: self.r.pos(), frame: index, param: bap_label(b) });
+                return Err(DecodeError::UnsignalledBapRange {
+                    bit: self.r.pos(),
+                    frame: index,
+                    param: Baps::label(b),
+                });
             }
             self.body.reset_models();
             self.body.seen_intra = true;
             if tr.on {
                 tr.bap_ranges = self
                     .body
-                    .mask
-                    .iter()
-                    .zip(&self.body.ranges)
-                    .take(NUM_BAPS)
-                    .enumerate()
-                    .filter(|(_, (&masked, _))| masked)
-                    .map(|(i, (_, r))| (i as u16 + 1, r.i_min, r.i_max, r.p_min, r.p_max))
+                    .masked_ranges()
+                    .map(|(i, r)| (i as u16 + 1, r.i_min, r.i_max, r.p_min, r.p_max))
                     .collect();
             }
             tr.body_intra = Some(h);
@@ -618,87 +593,69 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
             return Err(DecodeError::PFrameBeforeIntra { bit: self.r.pos(), frame: index });
         }
         frame.mask.clone_from(&self.body.mask);
-        let err = arith_error(index, "bap");
-        let start = self.r.pos();
-        let mut dec = ArithDecoder::start(&mut self.r, self.opts.rewind).map_err(&err)?;
-        let mut symbols = Vec::new();
-        for i in self.body.coding_order() {
-            let p = Param { index, segment: "bap", start, label: || bap_label(i as u16 + 1) };
-            // coding_order only yields indices of the NUM_BAPS-entry state.
-            let (Some(&range), Some(&previous)) = (self.body.ranges.get(i), self.body.rec.get(i)) else {
-                return Err(DecodeError::ArithDesync { bit: start, frame: index, segment: "bap" });
-            };
-            let step = self.body.step(i);
-            let (value, sym) = decode_parameter(
-                &mut dec,
-                &mut self.r,
-                intra,
-                range,
-                step,
-                previous,
-                self.body.inter.get_mut(i).and_then(Option::as_mut),
-                &p,
-            )?;
-            if let Some(rec) = self.body.rec.get_mut(i) {
-                *rec = value;
-            }
-            if let Some(v) = frame.values.get_mut(i) {
-                *v = value;
-            }
-            if tr.on {
-                symbols.push(sym((p.label)()));
-            }
-        }
-        dec.finish(&mut self.r).map_err(&err)?;
-        tr.segment("bap", start, self.r.pos(), symbols);
-        Ok(())
+        param_segment(&mut self.r, self.opts, &mut self.body, index, intra, &mut frame.values, tr)
     }
+}
 
-    /// Segment C: every masked FAP 3..68.
-    fn low_level_segment(
-        &mut self,
-        index: usize,
-        intra: bool,
-        frame: &mut FapFrame,
-        tr: &mut FrameTraceBuilder,
-    ) -> Result<(), DecodeError> {
-        let err = arith_error(index, "fap");
-        let start = self.r.pos();
-        let mut dec = ArithDecoder::start(&mut self.r, self.opts.rewind).map_err(&err)?;
-        let mut symbols = Vec::new();
-        for i in GROUP_START[1]..NUM_FAPS {
-            // The face state arrays have NUM_FAPS entries.
-            let (Some(true), Some(&range), Some(&previous)) =
-                (self.face.mask.get(i).copied(), self.face.ranges.get(i), self.face.rec.get(i))
-            else {
-                continue;
-            };
-            let p = Param { index, segment: "fap", start, label: || fap_label(i as u8 + 1) };
-            let step = self.face.step(i);
-            let (value, sym) = decode_parameter(
-                &mut dec,
-                &mut self.r,
-                intra,
-                range,
-                step,
-                previous,
-                self.face.inter.get_mut(i).and_then(Option::as_mut),
-                &p,
-            )?;
-            if let Some(rec) = self.face.rec.get_mut(i) {
-                *rec = value;
+/// The range blocks of a part's I frame applied to its state, marker bits checked (a wrong
+/// marker is a warning, an error in strict mode).
+fn apply_range_blocks<P: ParamSet, M: AdaptiveModel>(
+    state: &mut ParamState<P, M>,
+    blocks: [Option<(&[Option<u8>], bool)>; 4],
+    opts: &DecoderOptions,
+    warnings: &mut Vec<String>,
+    index: usize,
+    at: u64,
+) -> Result<(), DecodeError> {
+    for (k, (block, block_name)) in blocks.into_iter().zip(RANGE_BLOCK_NAMES).enumerate() {
+        let Some((codes, markers_ok)) = block else { continue };
+        if !markers_ok {
+            if opts.strict {
+                let what = if P::PREFIX.is_empty() { "range block" } else { "BAP range block" };
+                return Err(DecodeError::Marker { bit: at, frame: index, what });
             }
-            if let Some(v) = frame.values.get_mut(i) {
-                *v = value;
-            }
-            if tr.on {
-                symbols.push(sym((p.label)()));
-            }
+            warnings.push(format!("frame {index}: {}{block_name} range block marker bit is 0 (ignored)", P::PREFIX));
         }
-        dec.finish(&mut self.r).map_err(&err)?;
-        tr.segment("fap", start, self.r.pos(), symbols);
-        Ok(())
+        state.apply_range_codes(k, codes);
     }
+    Ok(())
+}
+
+/// The segment of a parameter set (segment C of the face part, the BAP segment): every masked
+/// parameter in coding order, reconstructed into `values` and the state.
+fn param_segment<P: ParamSet, M: AdaptiveModel>(
+    r: &mut BitReader<'_>,
+    opts: &DecoderOptions,
+    state: &mut ParamState<P, M>,
+    index: usize,
+    intra: bool,
+    values: &mut [i32],
+    tr: &mut FrameTraceBuilder,
+) -> Result<(), DecodeError> {
+    let err = arith_error(index, P::SEGMENT);
+    let start = r.pos();
+    let mut dec = ArithDecoder::start(r, opts.rewind).map_err(&err)?;
+    let mut symbols = Vec::new();
+    let ParamState { order, steps, ranges, inter, rec, .. } = state;
+    for &i in order.iter() {
+        // The order only holds indices of the P::COUNT-entry state.
+        let (Some(&range), Some(&step), Some(previous)) = (ranges.get(i), steps.get(i), rec.get_mut(i)) else {
+            return Err(DecodeError::ArithDesync { bit: start, frame: index, segment: P::SEGMENT });
+        };
+        let p = Param { index, segment: P::SEGMENT, start, label: || P::label(i) };
+        let model = inter.get_mut(i).and_then(Option::as_mut);
+        let (value, sym) = decode_parameter(&mut dec, r, intra, range, step, *previous, model, &p)?;
+        *previous = value;
+        if let Some(v) = values.get_mut(i) {
+            *v = value;
+        }
+        if tr.on {
+            symbols.push(sym(P::label(i)));
+        }
+    }
+    dec.finish(r).map_err(&err)?;
+    tr.segment(P::SEGMENT, start, r.pos(), symbols);
+    Ok(())
 }
 
 /// Where a parameter's symbol sits, for errors and the trace.

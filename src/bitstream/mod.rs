@@ -7,7 +7,9 @@
 //! - [`model`]: frequency models (fast Fenwick model, linear reference, uniform intra);
 //! - [`syntax`]: plain structs of the fixed-length syntax with their readers and writers;
 //! - [`quant`]: quantiser, range codes, viseme/expression alphabet bound;
-//! - [`state`]: the coding state both sides keep (mask, ranges, models, reconstruction);
+//! - [`paramset`]: what FAPs 3..68 and BAPs share ([`paramset::ParamSet`]) and the coding
+//!   state of either set ([`paramset::ParamState`]);
+//! - [`state`]: the face part's state (FAPs 1 and 2 on top of its parameter set);
 //! - [`encode`] / [`decode`]: the two directions; [`dump`]: the syntax trace as text/JSON.
 //!
 //! ```
@@ -27,13 +29,13 @@
 
 pub mod arith;
 pub mod bits;
-pub mod body;
 pub mod decode;
 pub mod dump;
 pub mod encode;
 pub mod epf;
 pub mod error;
 pub mod model;
+pub mod paramset;
 pub mod quant;
 pub mod rate;
 pub mod settings;

@@ -306,8 +306,8 @@ impl RangeBlock {
 
     /// Write a block: markers at their fixed positions, a code for each masked FAP
     /// (`codes[i]`, 0 if missing).
-    pub fn write(w: &mut BitWriter, mask: &[bool; NUM_FAPS], codes: &[u8; NUM_FAPS]) {
-        for (i, (&masked, &code)) in mask.iter().zip(codes).enumerate().skip(GROUP_START[1]) {
+    pub fn write(w: &mut BitWriter, mask: &[bool], codes: &[u8]) {
+        for (i, (&masked, &code)) in mask.iter().zip(codes).enumerate().take(NUM_FAPS).skip(GROUP_START[1]) {
             if range_marker_before(i) {
                 w.put_bit(true);
             }

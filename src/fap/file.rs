@@ -130,15 +130,7 @@ pub fn parse_fap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<F
         })?;
         let d = if raw.mask.len() == GRETA_COLUMNS { Dialect::Greta69 } else { Dialect::Standard68 };
         dialect.get_or_insert(d);
-        let number = text::parse_frame_number(&ctx, &raw.number, index, opts, &mut warnings)?;
-        if let Some(prev) = last_number {
-            if number <= prev {
-                warnings.add("order", raw.number.line, || {
-                    format!("frame {index}: frame number {number} does not increase (previous {prev})")
-                });
-            }
-        }
-        last_number = Some(number);
+        let number = text::ordered_frame_number(&ctx, &raw.number, index, &mut last_number, opts, &mut warnings)?;
         let mut frame = FapFrame::new(number);
         let mut vals = raw.values.iter();
         let mut next = |what: &str, lo: i64, hi: i64, w: &mut Warnings| -> Result<i64, FapFileError> {
@@ -190,11 +182,7 @@ pub fn parse_fap_with(text: &[u8], source: &str, opts: &ReadOptions) -> Result<F
         seq.frames.push(frame);
         index += 1;
     }
-    if seq.frames.len() as u64 != header.frame_count {
-        warnings.add("count", header.line, || {
-            format!("header announces {} frames, the file has {}", header.frame_count, seq.frames.len())
-        });
-    }
+    text::check_frame_count(&header, seq.frames.len(), &mut warnings);
     Ok(FapFile {
         version: header.version,
         sequence: seq,

@@ -822,6 +822,37 @@ pub(crate) fn parse_frame_number(
     u32::try_from(v).map_err(|_| ctx.at(tok, Some(frame), "frame number is out of range"))
 }
 
+/// The number of frame `index` (the token after its mask) with the order rule both readers
+/// share: a number that does not increase is a warning (`last` is the previous number).
+pub(crate) fn ordered_frame_number(
+    ctx: &Ctx<'_>,
+    tok: &Token<'_>,
+    index: usize,
+    last: &mut Option<u32>,
+    opts: &ReadOptions,
+    warnings: &mut Warnings,
+) -> Result<u32, ParamFileError> {
+    let number = parse_frame_number(ctx, tok, index, opts, warnings)?;
+    if let Some(prev) = *last {
+        if number <= prev {
+            warnings.add("order", tok.line, || {
+                format!("frame {index}: frame number {number} does not increase (previous {prev})")
+            });
+        }
+    }
+    *last = Some(number);
+    Ok(number)
+}
+
+/// The warning for a header whose frame count is not the number of frames read.
+pub(crate) fn check_frame_count(header: &Header, frames: usize, warnings: &mut Warnings) {
+    if frames as u64 != header.frame_count {
+        warnings.add("count", header.line, || {
+            format!("header announces {} frames, the file has {frames}", header.frame_count)
+        });
+    }
+}
+
 /// Format a frame rate for a writer: an integer (VQ-24) unless `float_rate` is set.
 pub(crate) fn format_rate(rate: f64, integer: bool) -> String {
     if !rate.is_finite() {
