@@ -1,14 +1,24 @@
-//! Lexical level (VRML97 5.1 / vrml-face-nodes.md §2.1): whitespace (space, tab, CR, LF and
-//! comma), `#` comments, identifiers, strings with `\"` / `\\` escapes, and hand-tuned
-//! number scanners for the big MFFloat / MFInt32 / MFVec3f arrays.
+//! Lexical level (VRML97 5.1 / vrml-face-nodes.md §2.1), the "lexical" section of
+//! `grammar/vrml97.ebnf`: one nom parser per production (whitespace with commas and `#`
+//! comments, identifiers, keywords, strings with `\"` / `\\` escapes), and hand-tuned number
+//! primitives for the big MFFloat / MFInt32 / MFVec3f arrays (a nom parser each, like nom's own
+//! `double`, but correctly rounded to f32 and refusing `inf` / `nan`).
 //!
-//! Every scanner takes the remaining input and returns the rest after the token, so positions
-//! are `source.len() - rest.len()`; errors carry the rest slice where they occurred.
+//! Every parser takes the remaining input and returns the rest after its production, so
+//! positions are `source.len() - rest.len()`; failures ([`Fail`]) carry the rest slice where
+//! they occurred. They fail with `nom::Err::Error` (recoverable); the productions that commit
+//! wrap them in `cut`.
 
-use nom::bytes::complete::{tag, take_while, take_while1};
+use std::borrow::Cow;
+
+use nom::branch::alt;
+use nom::bytes::complete::{tag, take_till, take_while, take_while1};
+use nom::combinator::{not, recognize};
+use nom::multi::fold_many0;
+use nom::sequence::{preceded, terminated};
 use nom::Parser;
 
-use super::error::ErrorKind;
+pub use super::error::{bad_value, expected, Fail, Res};
 
 /// `i` without its first `n` bytes; the empty tail of `i` if it is shorter (slicing that
 /// cannot panic, keeping the position inside the input for error locations).
@@ -23,40 +33,47 @@ pub(crate) fn head(i: &[u8], n: usize) -> &[u8] {
     i.get(..n).unwrap_or(i)
 }
 
-/// A failed scan: where (the rest of the input) and why.
-#[derive(Debug)]
-pub struct Fail<'a> {
-    /// Input at the failure point.
-    pub at: &'a [u8],
-    /// Why.
-    pub kind: ErrorKind,
-}
-
-/// Scanner result.
-pub type Res<'a, T> = Result<(&'a [u8], T), Fail<'a>>;
-
-/// A syntax failure at `at`.
-pub fn expected<'a, T>(at: &'a [u8], what: &str) -> Res<'a, T> {
-    Err(Fail { at, kind: ErrorKind::Syntax { expected: what.to_string(), found: super::error::describe(at) } })
-}
-
-/// A value failure at `at`.
-pub fn bad_value<'a, T>(at: &'a [u8], message: String) -> Res<'a, T> {
-    Err(Fail { at, kind: ErrorKind::Value { message } })
-}
-
-/// Skip whitespace, commas and comments.
+/// Run `p`; a recoverable failure becomes "expected `what`" at the start of the input (the
+/// name of the production for the user, instead of what a nom primitive inside it saw).
 #[inline]
-pub fn ws(mut i: &[u8]) -> &[u8] {
-    loop {
-        match i.first() {
-            Some(b' ' | b'\t' | b'\r' | b'\n' | b',') => i = skip(i, 1),
-            Some(b'#') => {
-                let n = i.iter().position(|&b| b == b'\n' || b == b'\r').unwrap_or(i.len());
-                i = skip(i, n);
-            }
-            _ => return i,
-        }
+pub fn expecting<'a, O>(
+    what: &'static str,
+    mut p: impl Parser<&'a [u8], Output = O, Error = Fail<'a>>,
+) -> impl FnMut(&'a [u8]) -> Res<'a, O> {
+    move |i| match p.parse(i) {
+        Err(nom::Err::Error(_)) => expected(i, what),
+        r => r,
+    }
+}
+
+#[inline]
+fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | b'\n' | b',')
+}
+
+/// `comment = "#" { any-but-eol } ;`
+#[inline]
+pub fn comment(i: &[u8]) -> Res<'_, &[u8]> {
+    recognize(preceded(tag(&b"#"[..]), take_till(|b| b == b'\n' || b == b'\r'))).parse(i)
+}
+
+/// `ws = { " " | "\t" | "\r" | "\n" | "," | comment } ;` (never fails).
+#[inline]
+pub fn ws(i: &[u8]) -> Res<'_, ()> {
+    // Fast path: most separators are one run of blanks.
+    let (i, _) = take_while(is_space).parse(i)?;
+    if i.first() != Some(&b'#') {
+        return Ok((i, ()));
+    }
+    fold_many0(alt((take_while1(is_space), comment)), || (), |(), _| ()).parse(i)
+}
+
+/// `ws` as a function of the rest (for the loops that only skip).
+#[inline]
+pub fn skip_ws(i: &[u8]) -> &[u8] {
+    match ws(i) {
+        Ok((r, ())) => r,
+        Err(_) => i,
     }
 }
 
@@ -66,55 +83,75 @@ pub fn is_delimiter(b: u8) -> bool {
     b <= b' ' || matches!(b, b',' | b'"' | b'#' | b'\'' | b'.' | b'[' | b'\\' | b']' | b'{' | b'}') || b == 0x7f
 }
 
+/// `id-rest = any byte > 0x20 except 0x7F and " # ' , . [ \ ] { } ;`
 #[inline]
 fn is_id_rest(b: u8) -> bool {
     !is_delimiter(b)
 }
 
-/// Identifier (node type, field, DEF name). VRML97 5.1: no control chars, space, `"#',.[\]{}`,
-/// first char not a digit, `+` or `-`. Non-ASCII bytes must be valid UTF-8.
+/// `id-first = id-rest - ( digit | "+" | "-" ) ;`
+#[inline]
+fn is_id_first(b: u8) -> bool {
+    !b.is_ascii_digit() && b != b'+' && b != b'-' && is_id_rest(b)
+}
+
+/// `id = id-first { id-rest } ;` (valid UTF-8): node type, field, DEF name, PROTO name.
 pub fn identifier(i: &[u8]) -> Res<'_, &str> {
-    match i.first() {
-        Some(b) if !b.is_ascii_digit() && *b != b'+' && *b != b'-' && is_id_rest(*b) => {}
-        _ => return expected(i, "an identifier"),
-    }
-    let r: nom::IResult<&[u8], &[u8]> = take_while1(is_id_rest).parse(i);
-    let Ok((rest, id)) = r else { return expected(i, "an identifier") };
+    let (rest, id) =
+        expecting("an identifier", recognize((take_while_m_n_1(is_id_first), take_while(is_id_rest)))).parse(i)?;
     match std::str::from_utf8(id) {
         Ok(s) => Ok((rest, s)),
         Err(e) => expected(skip(i, e.valid_up_to()), "an identifier (valid UTF-8)"),
     }
 }
 
-/// Whether `i` starts with keyword `kw` followed by a delimiter.
+/// One byte satisfying `f`.
 #[inline]
-pub fn keyword<'a>(i: &'a [u8], kw: &str) -> Option<&'a [u8]> {
-    let r: nom::IResult<&[u8], &[u8]> = tag(kw.as_bytes()).parse(i);
-    let (rest, _) = r.ok()?;
-    match rest.first() {
-        Some(&b) if is_id_rest(b) => None,
-        _ => Some(rest),
-    }
+fn take_while_m_n_1<'a>(f: impl Fn(u8) -> bool) -> impl Parser<&'a [u8], Output = &'a [u8], Error = Fail<'a>> {
+    nom::bytes::complete::take_while_m_n(1, 1, f)
 }
 
-/// Expect the single byte `c`.
+/// `keyword`: `kw` followed by a delimiter (so `DEFINE` is no `DEF`); fails with "expected
+/// `kw`".
 #[inline]
-pub fn punct(i: &[u8], c: u8) -> Res<'_, ()> {
-    match i.first() {
+pub fn keyword<'a>(kw: &'static str) -> impl FnMut(&'a [u8]) -> Res<'a, &'a [u8]> {
+    expecting(kw, terminated(tag(kw.as_bytes()), not(take_while_m_n_1(is_id_rest))))
+}
+
+/// Whether `i` starts with keyword `kw`: the rest after it.
+#[inline]
+pub fn at_keyword<'a>(i: &'a [u8], kw: &'static str) -> Option<&'a [u8]> {
+    keyword(kw)(i).ok().map(|(r, _)| r)
+}
+
+/// The single byte `c` (punctuation: `{ } [ ] .`); fails with "expected 'c'" (no allocation
+/// for the punctuation of the grammar).
+#[inline]
+pub fn punct<'a>(c: u8) -> impl FnMut(&'a [u8]) -> Res<'a, ()> {
+    move |i| match i.first() {
         Some(&b) if b == c => Ok((skip(i, 1), ())),
-        _ => expected(i, &format!("'{}'", c as char)),
+        _ => expected(
+            i,
+            match c {
+                b'{' => Cow::Borrowed("'{'"),
+                b'}' => Cow::Borrowed("'}'"),
+                b'[' => Cow::Borrowed("'['"),
+                b']' => Cow::Borrowed("']'"),
+                b'.' => Cow::Borrowed("'.'"),
+                _ => Cow::Owned(format!("'{}'", c as char)),
+            },
+        ),
     }
 }
 
-/// `"..."`: only `\"` and `\\` are escapes (any other `\x` yields `x`, VRML97 5.3.11).
+/// `string = '"' { any-but-quote-or-backslash | "\" any } '"' ;` (only `\"` and `\\` are
+/// escapes: any other `\x` yields `x`, VRML97 5.3.11; may span lines; valid UTF-8).
 pub fn string(i: &[u8]) -> Res<'_, String> {
-    let Some(b'"') = i.first() else { return expected(i, "a string") };
-    let body = skip(i, 1);
+    let (body, _) = expecting("a string", tag(&b"\""[..])).parse(i)?;
     let mut out: Vec<u8> = Vec::new();
     let mut k = 0;
     loop {
-        let r: nom::IResult<&[u8], &[u8]> = take_while(|b| b != b'"' && b != b'\\').parse(skip(body, k));
-        let Ok((_, run)) = r else { return expected(i, "a string") };
+        let (_, run) = take_while(|b| b != b'"' && b != b'\\').parse(skip(body, k))?;
         out.extend_from_slice(run);
         k += run.len();
         match body.get(k) {
@@ -163,7 +200,9 @@ struct Scanned {
     exp10: i64,
 }
 
-/// Scan `[+-]? (d+ (. d*)? | . d+) ([eE] [+-]? d+)?` and the delimiter after it.
+/// Scan `float = [ sign ] ( digits [ "." { digit } ] | "." digits ) [ ( "e" | "E" ) [ sign ]
+/// digits ] ;` and check the delimiter after it, accumulating the mantissa on the way (one pass
+/// over the bytes: the hot loop of big arrays).
 #[inline]
 fn scan_float(i: &[u8]) -> Option<Scanned> {
     let mut k = 0;
@@ -256,7 +295,7 @@ fn slow<T: std::str::FromStr>(text: &[u8]) -> Option<T> {
     std::str::from_utf8(text).ok()?.parse().ok()
 }
 
-/// SFFloat: C-style float, correctly rounded to f32. Out-of-range values are errors.
+/// `sffloat = float ;` correctly rounded to f32. Out-of-range values are errors.
 #[inline]
 pub fn float32(i: &[u8]) -> Res<'_, f32> {
     let Some(s) = scan_float(i) else { return expected(i, "a number") };
@@ -282,7 +321,7 @@ pub fn float32(i: &[u8]) -> Res<'_, f32> {
     Ok((skip(i, s.len), v))
 }
 
-/// SFTime: C-style double.
+/// `sftime = float ;` as f64.
 #[inline]
 pub fn float64(i: &[u8]) -> Res<'_, f64> {
     let Some(s) = scan_float(i) else { return expected(i, "a number") };
@@ -307,7 +346,7 @@ pub fn float64(i: &[u8]) -> Res<'_, f64> {
     Ok((skip(i, s.len), v))
 }
 
-/// A raw integer: decimal (sign allowed) or `0x` hexadecimal (up to 32 bits). Hex values are
+/// `[ sign ] digits | [ sign ] ( "0x" | "0X" ) hexdigits` (up to 32 bits). Hex values are
 /// returned as their unsigned value.
 #[inline]
 fn integer(i: &[u8]) -> Res<'_, i64> {
@@ -361,7 +400,7 @@ fn integer(i: &[u8]) -> Res<'_, i64> {
     }
 }
 
-/// SFInt32: decimal in i32 range, or hexadecimal up to `0xFFFFFFFF` (taken as the 32-bit
+/// `sfint32`: decimal in i32 range, or hexadecimal up to `0xFFFFFFFF` (taken as the 32-bit
 /// pattern, so `0xFFFFFFFF` is -1).
 #[inline]
 pub fn int32(i: &[u8]) -> Res<'_, i32> {
@@ -379,7 +418,7 @@ pub fn int32(i: &[u8]) -> Res<'_, i32> {
     }
 }
 
-/// An SFImage pixel or size: non-negative, up to 32 bits.
+/// `uint = digits | ( "0x" | "0X" ) hexdigits ;` an SFImage pixel or size, up to 32 bits.
 pub fn uint32(i: &[u8]) -> Res<'_, u32> {
     let (rest, v) = integer(i)?;
     match u32::try_from(v) {
@@ -388,7 +427,7 @@ pub fn uint32(i: &[u8]) -> Res<'_, u32> {
     }
 }
 
-/// Whether the input starts like a number.
+/// Whether the input starts like a `number` (the lookahead of untyped values and BT commands).
 #[inline]
 pub fn starts_number(i: &[u8]) -> bool {
     match i.first() {
@@ -436,7 +475,11 @@ mod tests {
         assert_eq!(rest, b" x");
         assert!(string(b"\"open").is_err());
         assert!(string(b"\"\xff\"").is_err());
-        assert_eq!(ws(b" ,\t# c\n ,x"), b"x");
+        assert_eq!(skip_ws(b" ,\t# c\n ,x"), b"x");
+        assert_eq!(skip_ws(b"# a\r\n# b\n\t"), b"");
+        assert_eq!(at_keyword(b"DEF X", "DEF"), Some(&b" X"[..]));
+        assert_eq!(at_keyword(b"DEFINE X", "DEF"), None);
+        assert_eq!(at_keyword(b"DEF", "DEF"), Some(&b""[..]));
         assert_eq!(identifier(b"Foo-1 {").unwrap().1, "Foo-1");
         assert!(identifier(b"1abc").is_err());
     }

@@ -7,8 +7,11 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use super::error::{describe, line_col, ErrorKind, VrmlError};
-use super::lexer::{self, expected, head, identifier, keyword, punct, skip, string, ws, Fail, Res};
+use super::error::unwrap_fail;
+use super::error::{ErrorKind, VrmlError};
+use super::lexer::{
+    self, at_keyword as keyword, expected, head, identifier, punct, skip, skip_ws as ws, string, Fail, Res,
+};
 use super::limits::{ParseLimits, HINT_DEPTH, HINT_NODES, HINT_TOTAL_VALUES};
 use super::nodes;
 use super::proto;
@@ -92,10 +95,8 @@ impl<'s> Parser<'s> {
     }
 
     /// Turn a scanner failure into a located error.
-    pub fn error(&self, fail: Fail<'_>) -> VrmlError {
-        let offset = self.src.len().saturating_sub(fail.at.len());
-        let (line, column) = line_col(self.src, offset);
-        VrmlError { source_name: self.source_name.to_string(), line, column, offset, kind: fail.kind }
+    pub fn error(&self, fail: nom::Err<Fail<'_>>) -> VrmlError {
+        unwrap_fail(fail).locate(self.src, self.source_name)
     }
 
     /// Parse the whole file.
@@ -112,11 +113,11 @@ impl<'s> Parser<'s> {
     }
 
     fn limit<'a>(&self, at: &'a [u8], what: &'static str, limit: u64, hint: &'static str) -> Fail<'a> {
-        Fail { at, kind: ErrorKind::Limit { what, limit, hint } }
+        Fail::kind(at, ErrorKind::Limit { what, limit, hint })
     }
 
     /// Add the values of a parsed field to the file's total.
-    fn count_values<'a>(&mut self, at: &'a [u8], v: &FieldValue) -> Result<(), Fail<'a>> {
+    fn count_values<'a>(&mut self, at: &'a [u8], v: &FieldValue) -> Result<(), nom::Err<Fail<'a>>> {
         let n = match v {
             FieldValue::MFInt32(v) => v.len(),
             FieldValue::MFFloat(v) => v.len(),
@@ -132,15 +133,20 @@ impl<'s> Parser<'s> {
         };
         self.values = self.values.saturating_add(n as u64);
         if self.values > self.limits.max_total_values {
-            return Err(self.limit(at, "values in all fields", self.limits.max_total_values, HINT_TOTAL_VALUES));
+            return Err(nom::Err::Error(self.limit(
+                at,
+                "values in all fields",
+                self.limits.max_total_values,
+                HINT_TOTAL_VALUES,
+            )));
         }
         Ok(())
     }
 
-    fn count_node<'a>(&mut self, at: &'a [u8]) -> Result<(), Fail<'a>> {
+    fn count_node<'a>(&mut self, at: &'a [u8]) -> Result<(), nom::Err<Fail<'a>>> {
         self.nodes += 1;
         if self.nodes > self.limits.max_nodes {
-            return Err(self.limit(at, "nodes", self.limits.max_nodes, HINT_NODES));
+            return Err(nom::Err::Error(self.limit(at, "nodes", self.limits.max_nodes, HINT_NODES)));
         }
         Ok(())
     }
@@ -191,9 +197,9 @@ impl<'s> Parser<'s> {
             return match self.defs.get(name) {
                 Some(n) => Ok((r, Some(n.clone()))),
                 None if self.open_defs.iter().any(|d| d == name) => {
-                    Err(Fail { at, kind: ErrorKind::Cycle { name: name.to_string() } })
+                    Err(nom::Err::Error(Fail::kind(at, ErrorKind::Cycle { name: name.to_string() })))
                 }
-                None => Err(Fail { at, kind: ErrorKind::UndefinedUse { name: name.to_string() } }),
+                None => Err(nom::Err::Error(Fail::kind(at, ErrorKind::UndefinedUse { name: name.to_string() }))),
             };
         }
         let mut def = None;
@@ -228,11 +234,11 @@ impl<'s> Parser<'s> {
         if matches!(type_name, "DEF" | "USE" | "NULL" | "ROUTE" | "PROTO" | "EXTERNPROTO" | "IS" | "TO") {
             return expected(start, "a node type name");
         }
-        let (i, ()) = punct(ws(i), b'{')?;
+        let (i, ()) = punct(b'{')(ws(i))?;
         self.count_node(start)?;
         self.depth += 1;
         if self.depth > self.limits.max_depth {
-            return Err(self.limit(start, "nesting depth", self.limits.max_depth as u64, HINT_DEPTH));
+            return Err(nom::Err::Error(self.limit(start, "nesting depth", self.limits.max_depth as u64, HINT_DEPTH)));
         }
         let res = self.fields(i, type_name, def);
         self.depth -= 1;
@@ -243,8 +249,8 @@ impl<'s> Parser<'s> {
         if let (Some(p), true) = (&node.proto, self.proto_ifaces.is_empty()) {
             let p = p.clone();
             let mut budget = proto::Budget { nodes: &mut self.nodes, limits: self.limits };
-            node.expansion =
-                proto::expand(&p, &node.fields, &mut budget, self.depth).map_err(|kind| Fail { at: start, kind })?;
+            node.expansion = proto::expand(&p, &node.fields, &mut budget, self.depth)
+                .map_err(|kind| nom::Err::Error(Fail::kind(start, kind)))?;
         }
         Ok((r, Arc::new(node)))
     }
@@ -288,7 +294,7 @@ impl<'s> Parser<'s> {
                 // declarations first, so accepting it would change the tree on a round trip
                 // (vrml_parse fuzz finding, 2026-12-15).
                 if node.fields.iter().any(|f| f.name == decl.name) {
-                    return expected(at, &format!("a declaration before any use of field '{}'", decl.name));
+                    return expected(at, format!("a declaration before any use of field '{}'", decl.name));
                 }
                 node.interface.push(decl);
                 i = ws(r);
@@ -313,7 +319,7 @@ impl<'s> Parser<'s> {
                 (None, Some(p)) => match p.interface().iter().find(|d| d.name == name) {
                     Some(d) => Some(d.field_type),
                     None => {
-                        return expected(at, &format!("a field of PROTO {type_name}"));
+                        return expected(at, format!("a field of PROTO {type_name}"));
                     }
                 },
                 (None, None) => None,
@@ -333,16 +339,16 @@ impl<'s> Parser<'s> {
     fn is_target<'a>(&self, i: &'a [u8]) -> Res<'a, String> {
         let (r, target) = identifier(i)?;
         let Some(iface) = self.proto_ifaces.last() else {
-            return Err(Fail {
-                at: i,
-                kind: ErrorKind::BadIs { message: format!("'IS {target}' outside a PROTO body") },
-            });
+            return Err(nom::Err::Error(Fail::kind(
+                i,
+                ErrorKind::BadIs { message: format!("'IS {target}' outside a PROTO body") },
+            )));
         };
         if !iface.iter().any(|d| d.name == target) {
-            return Err(Fail {
-                at: i,
-                kind: ErrorKind::BadIs { message: format!("the PROTO interface declares no field '{target}'") },
-            });
+            return Err(nom::Err::Error(Fail::kind(
+                i,
+                ErrorKind::BadIs { message: format!("the PROTO interface declares no field '{target}'") },
+            )));
         }
         Ok((r, target.to_string()))
     }
@@ -359,7 +365,7 @@ impl<'s> Parser<'s> {
                 Ok((r, FieldValue::MFNode(v)))
             }
             t => {
-                let (r, v) = values::value(i, t, &self.limits)?;
+                let (r, v) = values::field_value(i, t, &self.limits)?;
                 self.count_values(i, &v)?;
                 Ok((r, v))
             }
@@ -408,12 +414,12 @@ impl<'s> Parser<'s> {
                     let (r, v) = lexer::float64(j).or_else(|_| lexer::int32(j).map(|(r, v)| (r, f64::from(v))))?;
                     values.push(v);
                     if values.len() as u64 > self.limits.max_values {
-                        return Err(self.limit(
+                        return Err(nom::Err::Error(self.limit(
                             j,
                             "values in one field",
                             self.limits.max_values,
                             super::limits::HINT_VALUES,
-                        ));
+                        )));
                     }
                     j = ws(r);
                     if bracketed {
@@ -478,7 +484,7 @@ impl<'s> Parser<'s> {
 
     /// `[ interface* ]`.
     fn interface_list<'a>(&mut self, i: &'a [u8], with_value: bool) -> Res<'a, Vec<InterfaceDecl>> {
-        let (mut i, ()) = punct(i, b'[')?;
+        let (mut i, ()) = punct(b'[')(i)?;
         let mut out = Vec::new();
         loop {
             i = ws(i);
@@ -517,7 +523,7 @@ impl<'s> Parser<'s> {
     fn proto_rest<'a>(&mut self, i: &'a [u8], name: &str) -> Res<'a, ProtoDecl> {
         // Interface defaults are parsed outside the body's IS scope.
         let (r, interface) = self.interface_list(i, true)?;
-        let (r, ()) = punct(ws(r), b'{')?;
+        let (r, ()) = punct(b'{')(ws(r))?;
         self.proto_ifaces.push(interface.clone());
         let res = self.proto_body(r);
         self.proto_ifaces.pop();
@@ -544,7 +550,7 @@ impl<'s> Parser<'s> {
     fn externproto_decl<'a>(&mut self, i: &'a [u8]) -> Res<'a, Arc<ExternProtoDecl>> {
         let (r, name) = identifier(i)?;
         let (r, interface) = self.interface_list(ws(r), false)?;
-        let (r, urls) = values::value(ws(r), FieldType::MFString, &self.limits)?;
+        let (r, urls) = values::field_value(ws(r), FieldType::MFString, &self.limits)?;
         let FieldValue::MFString(urls) = urls else { return expected(r, "a URL list") };
         let decl = Arc::new(ExternProtoDecl { name: name.to_string(), interface, urls });
         if let Some(scope) = self.protos.last_mut() {
@@ -554,18 +560,18 @@ impl<'s> Parser<'s> {
     }
 }
 
-fn is_utf8_failure(f: &Fail<'_>) -> bool {
-    matches!(&f.kind, ErrorKind::Syntax { expected, .. } if expected.contains("UTF-8"))
+fn is_utf8_failure(f: &nom::Err<Fail<'_>>) -> bool {
+    matches!(f, nom::Err::Error(Fail { why: super::error::Why::Expected(e), .. }) if e.contains("UTF-8"))
 }
 
 /// `from.field TO to.field` (after `ROUTE`).
 fn route(i: &[u8], def: Option<String>) -> Res<'_, Route> {
     let (r, from_node) = identifier(i)?;
-    let (r, ()) = punct(r, b'.')?;
+    let (r, ()) = punct(b'.')(r)?;
     let (r, from_field) = identifier(r)?;
     let Some(r) = keyword(ws(r), "TO") else { return expected(ws(r), "TO") };
     let (r, to_node) = identifier(ws(r))?;
-    let (r, ()) = punct(r, b'.')?;
+    let (r, ()) = punct(b'.')(r)?;
     let (r, to_field) = identifier(r)?;
     Ok((
         r,
@@ -590,13 +596,7 @@ fn header(i: &[u8]) -> Res<'_, Option<String>> {
     let line = head(i, n);
     let ok = line.starts_with(b"#VRML V2.0") || line.starts_with(b"#X3D V3.");
     if !ok {
-        return Err(Fail {
-            at: i,
-            kind: ErrorKind::Syntax {
-                expected: "'#VRML V2.0 utf8' (VRML97; VRML 1.0 is not supported)".into(),
-                found: describe(line),
-            },
-        });
+        return expected(i, "'#VRML V2.0 utf8' (VRML97; VRML 1.0 is not supported)");
     }
     match std::str::from_utf8(line) {
         Ok(s) => Ok((skip(i, n), Some(s.trim_end().to_string()))),
@@ -606,7 +606,7 @@ fn header(i: &[u8]) -> Res<'_, Option<String>> {
 
 /// A BIFS-text timed command block: `[RAP] AT [D]<time> [IN <id>] { ... }`, kept verbatim.
 /// Returns the rest after the closing brace, or `None` when no command starts here.
-fn bt_command(i: &[u8]) -> Result<Option<&[u8]>, Fail<'_>> {
+fn bt_command(i: &[u8]) -> Result<Option<&[u8]>, nom::Err<Fail<'_>>> {
     let after = match keyword(i, "RAP") {
         Some(r) => match keyword(ws(r), "AT") {
             Some(r) => r,

@@ -1,125 +1,144 @@
-//! Field values of every non-node type (VRML97 5.2-5.3 / vrml-face-nodes.md §2.3): SF values
-//! and MF values written either as one bare value or as `[ v1, v2 ... ]`.
+//! Field values of every non-node type (VRML97 5.2-5.3 / vrml-face-nodes.md §2.3), the
+//! "field values" section of `grammar/vrml97.ebnf`: one nom parser per production. MF values
+//! are written either as one bare value or as `[ v1, v2 ... ]`.
 
-use super::lexer::{self, bad_value, expected, float32, float64, int32, skip, string, uint32, ws, Res};
+use std::cell::Cell;
+
+use nom::branch::alt;
+use nom::bytes::complete::tag;
+use nom::combinator::{cut, map, value};
+use nom::multi::{count, fold_many0};
+use nom::sequence::preceded;
+use nom::Parser;
+
+use super::lexer::{
+    bad_value, expected, expecting, float32, float64, int32, keyword, skip, string, uint32, ws, Fail, Res,
+};
 use super::limits::{ParseLimits, HINT_VALUES};
 use super::tree::{FieldType, FieldValue, SfImage};
 use super::ErrorKind;
 
-/// SFBool: exactly `TRUE` or `FALSE`.
+/// `sfbool = "TRUE" | "FALSE" ;`
 pub fn sfbool(i: &[u8]) -> Res<'_, bool> {
-    if let Some(r) = lexer::keyword(i, "TRUE") {
-        Ok((r, true))
-    } else if let Some(r) = lexer::keyword(i, "FALSE") {
-        Ok((r, false))
-    } else {
-        expected(i, "TRUE or FALSE")
-    }
+    expecting("TRUE or FALSE", alt((value(true, keyword("TRUE")), value(false, keyword("FALSE"))))).parse(i)
 }
 
+/// `sfvec2f = float ws float ;`
 #[inline]
-fn floats<const N: usize>(mut i: &[u8]) -> Res<'_, [f32; N]> {
-    let mut out = [0f32; N];
-    for (k, slot) in out.iter_mut().enumerate() {
-        if k > 0 {
-            i = ws(i);
-        }
-        let (r, v) = float32(i)?;
-        *slot = v;
-        i = r;
-    }
-    Ok((i, out))
+pub fn sfvec2f(i: &[u8]) -> Res<'_, [f32; 2]> {
+    map((float32, preceded(ws, float32)), |(a, b)| [a, b]).parse(i)
 }
 
-/// SFImage: `width height components` then width x height pixels.
+/// `sfvec3f = float ws float ws float ;` (also `sfcolor`).
+#[inline]
+pub fn sfvec3f(i: &[u8]) -> Res<'_, [f32; 3]> {
+    map((float32, preceded(ws, float32), preceded(ws, float32)), |(a, b, c)| [a, b, c]).parse(i)
+}
+
+/// `sfrotation = float ws float ws float ws float ;`
+#[inline]
+pub fn sfrotation(i: &[u8]) -> Res<'_, [f32; 4]> {
+    map((float32, preceded(ws, float32), preceded(ws, float32), preceded(ws, float32)), |(a, b, c, d)| [a, b, c, d])
+        .parse(i)
+}
+
+/// `sfimage = uint ws uint ws uint { ws uint } ;` width, height, components (0 to 4), then
+/// width x height pixels.
 pub fn sfimage<'a>(i: &'a [u8], limits: &ParseLimits) -> Res<'a, SfImage> {
     let (i, width) = uint32(i)?;
-    let (i, height) = uint32(ws(i))?;
-    let at = ws(i);
-    let (mut i, components) = uint32(at)?;
+    let (i, height) = preceded(ws, uint32).parse(i)?;
+    let (at, ()) = ws(i)?;
+    let (i, components) = uint32(at)?;
     if components > 4 {
         return bad_value(at, format!("SFImage has {components} components (0 to 4 allowed)"));
     }
-    let count = u64::from(width) * u64::from(height);
-    if count > limits.max_values {
-        return Err(lexer::Fail {
+    let n = u64::from(width) * u64::from(height);
+    if n > limits.max_values {
+        return Err(nom::Err::Error(Fail::kind(
             at,
-            kind: ErrorKind::Limit { what: "values in one field", limit: limits.max_values, hint: HINT_VALUES },
-        });
+            ErrorKind::Limit { what: "values in one field", limit: limits.max_values, hint: HINT_VALUES },
+        )));
     }
-    let mut pixels = Vec::with_capacity(count.min(1 << 20) as usize);
-    for _ in 0..count {
-        let (r, p) = uint32(ws(i))?;
-        pixels.push(p);
-        i = r;
-    }
+    // `n` fits usize: it is at most `max_values` (u64) and `count` reserves a bounded amount.
+    let (i, pixels) = count(preceded(ws, uint32), usize::try_from(n).unwrap_or(usize::MAX)).parse(i)?;
     Ok((i, SfImage { width, height, components: components as u8, pixels }))
 }
 
-/// A list `[ item* ]` or one bare item.
+/// `mf-value = "[" { ws } { sf-value { ws } } "]" | sf-value ;` (one bare value is a 1-element
+/// list). `hint_size`: the fewest bytes one element takes, for the growth bound below.
 #[inline]
-fn mf<'a, T>(
+fn mf_value<'a, T>(
     i: &'a [u8],
     limits: &ParseLimits,
-    mut item: impl FnMut(&'a [u8]) -> Res<'a, T>,
+    item: impl Parser<&'a [u8], Output = T, Error = Fail<'a>>,
     hint_size: usize,
 ) -> Res<'a, Vec<T>> {
+    let mut item = item;
     if i.first() != Some(&b'[') {
-        let (r, v) = item(i)?;
-        return Ok((r, vec![v]));
+        return map(|i| item.parse(i), |v| vec![v]).parse(i);
     }
-    let mut i = ws(skip(i, 1));
-    // Size hint from the remaining bytes keeps reallocations (and peak memory) low on big
-    // arrays without trusting the input: at most one element per `hint_size` bytes.
-    let mut out = Vec::new();
-    let mut n: u64 = 0;
-    loop {
-        if let Some(b']') = i.first() {
-            return Ok((skip(i, 1), out));
-        }
-        if i.is_empty() {
+    let n = Cell::new(0u64);
+    // One element and the whitespace after it; a recoverable failure (at ']' or the end) ends
+    // the list, anything else is committed.
+    let element = |i: &'a [u8]| {
+        if matches!(i.first(), None | Some(b']')) {
             return expected(i, "']' closing the list");
         }
-        n += 1;
-        if n > limits.max_values {
-            return Err(lexer::Fail {
-                at: i,
-                kind: ErrorKind::Limit { what: "values in one field", limit: limits.max_values, hint: HINT_VALUES },
-            });
+        n.set(n.get() + 1);
+        if n.get() > limits.max_values {
+            return Err(nom::Err::Failure(Fail::kind(
+                i,
+                ErrorKind::Limit { what: "values in one field", limit: limits.max_values, hint: HINT_VALUES },
+            )));
         }
+        let (r, v) = cut(|i| item.parse(i)).parse(i)?;
+        let (r, ()) = ws(r)?;
+        Ok((r, (v, r.len())))
+    };
+    // Size hint from the remaining bytes keeps reallocations (and peak memory) low on big
+    // arrays without trusting the input: grow by the smaller of doubling and one element per
+    // `hint_size` bytes left.
+    let push = |mut out: Vec<T>, (v, left): (T, usize)| {
         if out.capacity() == out.len() && out.len() >= 1024 {
-            // Grow by the smaller of doubling and a bound from the bytes left.
-            let left = i.len() / hint_size.max(1);
+            let left = left / hint_size.max(1);
             out.reserve_exact(out.len().min(left.max(1024)));
         }
-        let (r, v) = item(i)?;
         out.push(v);
-        i = ws(r);
-    }
+        out
+    };
+    let close = |i: &'a [u8]| match i.first() {
+        Some(b']') => Ok((skip(i, 1), ())),
+        _ => expected(i, "']' closing the list"),
+    };
+    let (i, out) = preceded((tag(&b"["[..]), ws), fold_many0(element, Vec::new, push)).parse(i)?;
+    let (i, ()) = cut(close).parse(i)?;
+    Ok((i, out))
 }
 
-/// Parse a value of a non-node type. `SFNode` / `MFNode` are handled by the parser.
-pub fn value<'a>(i: &'a [u8], ty: FieldType, limits: &ParseLimits) -> Res<'a, FieldValue> {
+/// `field-value = sf-value | mf-value ;` for a field of type `ty` other than SFNode / MFNode
+/// (those need the parser's DEF/USE state: [`super::parser::Parser`]).
+pub fn field_value<'a>(i: &'a [u8], ty: FieldType, limits: &ParseLimits) -> Res<'a, FieldValue> {
     use FieldType as T;
-    Ok(match ty {
-        T::SFBool => sfbool(i).map(|(r, v)| (r, FieldValue::SFBool(v)))?,
-        T::SFInt32 => int32(i).map(|(r, v)| (r, FieldValue::SFInt32(v)))?,
-        T::SFFloat => float32(i).map(|(r, v)| (r, FieldValue::SFFloat(v)))?,
-        T::SFTime => float64(i).map(|(r, v)| (r, FieldValue::SFTime(v)))?,
-        T::SFVec2f => floats::<2>(i).map(|(r, v)| (r, FieldValue::SFVec2f(v)))?,
-        T::SFVec3f => floats::<3>(i).map(|(r, v)| (r, FieldValue::SFVec3f(v)))?,
-        T::SFColor => floats::<3>(i).map(|(r, v)| (r, FieldValue::SFColor(v)))?,
-        T::SFRotation => floats::<4>(i).map(|(r, v)| (r, FieldValue::SFRotation(v)))?,
-        T::SFString => string(i).map(|(r, v)| (r, FieldValue::SFString(v)))?,
-        T::SFImage => sfimage(i, limits).map(|(r, v)| (r, FieldValue::SFImage(v)))?,
-        T::MFInt32 => mf(i, limits, int32, 2).map(|(r, v)| (r, FieldValue::MFInt32(v)))?,
-        T::MFFloat => mf(i, limits, float32, 2).map(|(r, v)| (r, FieldValue::MFFloat(v)))?,
-        T::MFTime => mf(i, limits, float64, 2).map(|(r, v)| (r, FieldValue::MFTime(v)))?,
-        T::MFVec2f => mf(i, limits, floats::<2>, 4).map(|(r, v)| (r, FieldValue::MFVec2f(v)))?,
-        T::MFVec3f => mf(i, limits, floats::<3>, 6).map(|(r, v)| (r, FieldValue::MFVec3f(v)))?,
-        T::MFColor => mf(i, limits, floats::<3>, 6).map(|(r, v)| (r, FieldValue::MFColor(v)))?,
-        T::MFRotation => mf(i, limits, floats::<4>, 8).map(|(r, v)| (r, FieldValue::MFRotation(v)))?,
-        T::MFString => mf(i, limits, string, 3).map(|(r, v)| (r, FieldValue::MFString(v)))?,
-        T::SFNode | T::MFNode => return expected(i, "a node"),
-    })
+    use FieldValue as V;
+    match ty {
+        T::SFBool => map(sfbool, V::SFBool).parse(i),
+        T::SFInt32 => map(int32, V::SFInt32).parse(i),
+        T::SFFloat => map(float32, V::SFFloat).parse(i),
+        T::SFTime => map(float64, V::SFTime).parse(i),
+        T::SFVec2f => map(sfvec2f, V::SFVec2f).parse(i),
+        T::SFVec3f => map(sfvec3f, V::SFVec3f).parse(i),
+        T::SFColor => map(sfvec3f, V::SFColor).parse(i),
+        T::SFRotation => map(sfrotation, V::SFRotation).parse(i),
+        T::SFString => map(string, V::SFString).parse(i),
+        T::SFImage => map(|i| sfimage(i, limits), V::SFImage).parse(i),
+        T::MFInt32 => map(|i| mf_value(i, limits, int32, 2), V::MFInt32).parse(i),
+        T::MFFloat => map(|i| mf_value(i, limits, float32, 2), V::MFFloat).parse(i),
+        T::MFTime => map(|i| mf_value(i, limits, float64, 2), V::MFTime).parse(i),
+        T::MFVec2f => map(|i| mf_value(i, limits, sfvec2f, 4), V::MFVec2f).parse(i),
+        T::MFVec3f => map(|i| mf_value(i, limits, sfvec3f, 6), V::MFVec3f).parse(i),
+        T::MFColor => map(|i| mf_value(i, limits, sfvec3f, 6), V::MFColor).parse(i),
+        T::MFRotation => map(|i| mf_value(i, limits, sfrotation, 8), V::MFRotation).parse(i),
+        T::MFString => map(|i| mf_value(i, limits, string, 3), V::MFString).parse(i),
+        T::SFNode | T::MFNode => expected(i, "a node"),
+    }
 }
