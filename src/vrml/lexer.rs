@@ -11,10 +11,8 @@
 
 use std::borrow::Cow;
 
-use nom::branch::alt;
-use nom::bytes::complete::{tag, take_till, take_while, take_while1};
+use nom::bytes::complete::{tag, take_till, take_while};
 use nom::combinator::{not, recognize};
-use nom::multi::fold_many0;
 use nom::sequence::{preceded, terminated};
 use nom::Parser;
 
@@ -57,15 +55,34 @@ pub fn comment(i: &[u8]) -> Res<'_, &[u8]> {
     recognize(preceded(tag(&b"#"[..]), take_till(|b| b == b'\n' || b == b'\r'))).parse(i)
 }
 
-/// `ws = { " " | "\t" | "\r" | "\n" | "," | comment } ;` (never fails).
-#[inline]
+/// `ws = { " " | "\t" | "\r" | "\n" | "," | comment } ;` (never fails). Hand-tuned: it runs
+/// between any two numbers of the big arrays.
+#[inline(always)]
 pub fn ws(i: &[u8]) -> Res<'_, ()> {
-    // Fast path: most separators are one run of blanks.
-    let (i, _) = take_while(is_space).parse(i)?;
-    if i.first() != Some(&b'#') {
-        return Ok((i, ()));
+    let mut i = i;
+    while let Some(&b) = i.first() {
+        if !is_space(b) {
+            if b == b'#' {
+                return ws_comments(i);
+            }
+            break;
+        }
+        i = skip(i, 1);
     }
-    fold_many0(alt((take_while1(is_space), comment)), || (), |(), _| ()).parse(i)
+    Ok((i, ()))
+}
+
+/// The rest of `ws` from a `#` (out of line: comments are rare between numbers).
+#[cold]
+#[inline(never)]
+fn ws_comments(mut i: &[u8]) -> Res<'_, ()> {
+    loop {
+        i = skip(i, i.iter().position(|&b| !is_space(b)).unwrap_or(i.len()));
+        match comment(i) {
+            Ok((r, _)) => i = r,
+            Err(_) => return Ok((i, ())),
+        }
+    }
 }
 
 /// `ws` as a function of the rest (for the loops that only skip).

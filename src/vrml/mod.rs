@@ -7,17 +7,21 @@
 //! assert_eq!(fba::vrml::parse(text.as_bytes(), "again.wrl").unwrap(), scene);
 //! ```
 //!
-//! Layout: [`lexer`] (tokens, numbers), [`values`] (SF/MF values), [`parser`] (statements,
-//! nodes, DEF/USE, PROTO declarations), [`proto`] (instance expansion), [`nodes`] (field
-//! tables), [`tree`] (the data), [`writer`], [`limits`], [`error`]. The grammar is in
-//! `grammar/vrml97.ebnf`.
+//! Layout: one nom parser per production of `grammar/vrml97.ebnf`, in the files of its
+//! sections: [`lexer`] (tokens, numbers), [`values`] (SF/MF values), [`node`] (DEF/USE, nodes,
+//! node-typed and untyped values), [`prototypes`] (PROTO/EXTERNPROTO declarations, IS),
+//! [`parser`] (the file, statements, ROUTE, BIFS-text commands, the parser state); then
+//! [`proto`] (instance expansion), [`nodes`] (field tables), [`tree`] (the data), [`writer`],
+//! [`limits`], [`error`].
 
 pub mod error;
 pub mod lexer;
 pub mod limits;
+pub mod node;
 pub mod nodes;
 pub mod parser;
 pub mod proto;
+pub mod prototypes;
 pub mod synth;
 pub mod tree;
 pub mod values;
