@@ -221,8 +221,8 @@ fn balanced(i: &[u8]) -> Res<'_, ()> {
         map(tag(&b"{"[..]), |_| depth.set(depth.get() + 1)),
         map(verify(tag(&b"}"[..]), |_: &[u8]| depth.get() > 0), |_| depth.set(depth.get() - 1)),
     ));
-    let res = fold_many0(item, || (), |(), ()| ()).parse(i);
-    res
+    let mut scan = fold_many0(item, || (), |(), ()| ());
+    scan.parse(i)
 }
 
 #[cfg(test)]
