@@ -27,4 +27,5 @@ pub mod render;
 pub mod rig;
 pub mod stream;
 pub mod synthesis_eval;
+pub mod video;
 pub mod vrml;

@@ -1,4 +1,6 @@
-//! `fba estimate`: photos to FAPs. Parses arguments and calls `crate::estimate`.
+//! `fba estimate`: photos to FAPs. Parses arguments and calls `crate::estimate`; a video
+//! clip, a printf image pattern, or images with a video option (`--neutral-frame`, `--every`,
+//! `--start`, `--duration`) go to `crate::video` instead.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -21,7 +23,8 @@ type LocatedFrame = (String, Result<LocatedPhoto, EstimateError>);
 /// Arguments of `fba estimate`.
 #[derive(Debug, Args)]
 pub struct EstimateArgs {
-    /// Photos (files, folders or globs such as 'shots/*.jpg'), in frame order.
+    /// Photos (files, folders or globs such as 'shots/*.jpg'), in frame order; or one video
+    /// clip (.mp4 .mkv .webm .avi .mov) or image pattern (f%04d.png).
     pub photos: Vec<PathBuf>,
     /// Neutral-face photo (else the canonical face is fitted to each photo).
     #[arg(long)]
@@ -71,9 +74,30 @@ pub struct EstimateArgs {
     /// measured no more accurate, BENCHMARKS.md "Estimation").
     #[arg(long, default_value_t = crate::estimate::mesh::DEFAULT_MESH_PASSES, value_parser = super::parse_mesh_passes)]
     pub mesh_passes: usize,
-    /// Frame rate of the output.
-    #[arg(long, default_value_t = 25.0)]
-    pub fps: f64,
+    /// Frame rate of the output (photos and image sequences: default 25; clips: the clip's).
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Video: the neutral face is this frame (default 0; or give --neutral PHOTO).
+    #[arg(long)]
+    pub neutral_frame: Option<u64>,
+    /// Video: estimate every Nth frame (frame numbers keep the clip's timing).
+    #[arg(long)]
+    pub every: Option<u32>,
+    /// Video: start at this time (seconds).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// Video: decode this many seconds.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Video: no smoothing in time (the One Euro filter is on by default).
+    #[arg(long)]
+    pub no_smooth: bool,
+    /// Video: run the detector on every frame instead of tracking.
+    #[arg(long)]
+    pub no_track: bool,
+    /// Video: run the detector again after this many tracked frames (0 = only on lost track).
+    #[arg(long, default_value_t = crate::video::track::TrackOptions::default().redetect_every)]
+    pub redetect_every: u32,
     /// .fba: fap_quant 0-31 (0 = no quantisation).
     #[arg(long, default_value_t = 1)]
     pub quant: u8,
@@ -109,6 +133,9 @@ fn overlay_path(dir: &Path, photo: &Path, index: usize) -> PathBuf {
 
 /// Run `fba estimate`.
 pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+    if let Some(input) = video_input(&a)? {
+        return run_video(&a, input);
+    }
     if let Some(out) = &a.output {
         match out.extension().and_then(|e| e.to_str()) {
             Some("fap") | Some("fba") => {}
@@ -134,7 +161,7 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             lips: a.lips,
             conjugate_gaze: !a.independent_eyes,
         },
-        frame_rate: a.fps,
+        frame_rate: a.fps.unwrap_or(25.0),
         ..SequenceOptions::default()
     };
     if let Some(dir) = &a.overlay {
@@ -230,18 +257,40 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         outputs.add(j, report.to_json().as_bytes())?;
     }
     if let Some(out) = &a.output {
-        outputs.add(out, &output_bytes(out, &seq, &a)?)?;
+        outputs.add(out, &output_bytes(out, &seq, &a, false)?)?;
     }
     outputs.commit()?;
     eprintln!("{} frames, {} FAPs used, {failed} photos failed", seq.frames.len(), seq.used_faps().len());
     Ok(if failed > 0 { ExitCode::from(2) } else { ExitCode::SUCCESS })
 }
 
+/// The video input the arguments name, if any: one clip or pattern, or images with a video
+/// option.
+fn video_input(a: &EstimateArgs) -> Result<Option<crate::video::probe::Input>, Box<dyn std::error::Error>> {
+    if a.points.is_some() {
+        return Ok(None);
+    }
+    if let Some(i) = crate::video::run::input_of(&a.photos)? {
+        return Ok(Some(i));
+    }
+    let video_flag = a.neutral_frame.is_some() || a.every.is_some() || a.start.is_some() || a.duration.is_some();
+    if !video_flag {
+        return Ok(None);
+    }
+    let images = inputs::expand(&a.photos)?;
+    if images.is_empty() {
+        return Err("no images given".into());
+    }
+    Ok(Some(crate::video::probe::Input::Images(images)))
+}
+
 /// The bytes of the FAP output: a `.fba` stream or an ASCII `.fap` file, by extension.
-fn output_bytes(
+/// `skips`: frame-number gaps become skip_frames (video with `--every`).
+pub(super) fn output_bytes(
     out: &Path,
     seq: &crate::fap::FapSequence,
     a: &EstimateArgs,
+    skips: bool,
 ) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
     if out.extension().and_then(|e| e.to_str()) != Some("fba") {
         return Ok(crate::fap::file::write_fap(seq).into_bytes());
@@ -253,9 +302,10 @@ fn output_bytes(
     let settings = EncoderSettings {
         fap_quant: a.quant,
         intra_period: a.intra_period,
-        frame_rate: Some(a.fps),
+        frame_rate: Some(seq.frame_rate),
         ranges,
         auto_widen: a.auto_widen,
+        skips_from_numbers: skips,
         ..EncoderSettings::default()
     };
     let enc = crate::bitstream::encode(seq, &settings)?;
@@ -263,4 +313,98 @@ fn output_bytes(
         eprintln!("fba: warning: {w}");
     }
     Ok(enc.bytes)
+}
+
+/// `fba estimate` on a video input: `crate::video::run`, then the outputs together.
+fn run_video(a: &EstimateArgs, input: crate::video::probe::Input) -> Result<ExitCode, Box<dyn std::error::Error>> {
+    use crate::video::run::{NeutralSource, VideoOptions};
+    let Some(out) = &a.output else {
+        return Err("video input: give -o OUT.fap|OUT.fba".into());
+    };
+    if !matches!(out.extension().and_then(|e| e.to_str()), Some("fap") | Some("fba")) {
+        return Err(format!("{}: output must end in .fap or .fba", out.display()).into());
+    }
+    if a.overlay.is_some() || a.method != Method::Mesh {
+        return Err("video input: --overlay and --method seed|hybrid are for photos".into());
+    }
+    let neutral = match (&a.neutral, a.neutral_frame) {
+        (Some(_), Some(_)) => return Err("give --neutral PHOTO or --neutral-frame K, not both".into()),
+        (Some(p), None) => NeutralSource::Photo(p.clone()),
+        (None, k) => NeutralSource::Frame(k.unwrap_or(0)),
+    };
+    let models = a.models.as_deref().map(ModelPaths::in_dir).unwrap_or_default();
+    let est = Estimator::new(EstimatorOptions {
+        iris: !a.no_iris,
+        mesh_passes: a.mesh_passes,
+        models,
+        ..EstimatorOptions::default()
+    })?;
+    let defaults = VideoOptions::default();
+    let opts = VideoOptions {
+        decode: crate::video::decode::DecodeOptions { start: a.start, duration: a.duration, every: a.every.unwrap_or(1) },
+        rate: a.fps,
+        neutral,
+        track: crate::video::track::TrackOptions {
+            track: !a.no_track,
+            redetect_every: a.redetect_every,
+            iris: !a.no_iris,
+            ..defaults.track
+        },
+        smooth: if a.no_smooth { None } else { defaults.smooth },
+        sequence: SequenceOptions {
+            registration: a.register,
+            faps: FapOptions {
+                set: a.faps,
+                jaw_relative_lower_lip: !a.absolute_lower_lip,
+                lips: a.lips,
+                conjugate_gaze: !a.independent_eyes,
+            },
+            ..defaults.sequence
+        },
+    };
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    let mut progress = |done: u64, total: Option<u64>| {
+        let b = bar.get_or_insert_with(|| {
+            let b = indicatif::ProgressBar::new(total.unwrap_or(0));
+            let template = "{bar:30} {pos}/{len} frames, {per_sec}, eta {eta}";
+            if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
+                b.set_style(style);
+            }
+            b
+        });
+        b.set_position(done);
+    };
+    let result = crate::video::run::run(&est, &input, &opts, &mut progress);
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let (seq, report) = result?;
+    for f in report.frames.iter().filter(|f| f.status != "ok") {
+        eprintln!("{} frame {}: {} ({})", report.input, f.frame, f.status, f.messages.join("; "));
+    }
+    if a.strict && report.failed > 0 {
+        return Err(format!("{} of {} frames failed (--strict); nothing written", report.failed, report.frames_estimated).into());
+    }
+    let mut outputs = crate::io::OutputSet::new();
+    let json = serde_json::to_string_pretty(&report)?;
+    let stdout_json = match &a.json {
+        Some(j) => super::json::add(&mut outputs, j, &json)?,
+        None => None,
+    };
+    outputs.add(out, &output_bytes(out, &seq, a, a.every.unwrap_or(1) > 1)?)?;
+    outputs.commit()?;
+    if let Some(j) = stdout_json {
+        crate::cli::stdout::write_or_exit(&j);
+    }
+    eprintln!(
+        "{}: {} frames at {} fps ({} tracked, {} detected, {} failed), {:.1} ms per frame",
+        report.input,
+        seq.frames.len(),
+        report.frame_rate,
+        report.tracked,
+        report.detected,
+        report.failed,
+        report.ms_per_frame
+    );
+    Ok(if report.failed > 0 { ExitCode::from(2) } else { ExitCode::SUCCESS })
 }

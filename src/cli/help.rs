@@ -10,6 +10,7 @@ pub const TASKS: &[(&str, &[(&str, &str)])] = &[
             ("estimate", "FAPs from face photos (against a neutral photo or the canonical face)"),
             ("eval-landmarks", "landmark accuracy against 68-point annotations"),
             ("eval-synthesis", "closed loop: render known FAPs, estimate them back"),
+            ("eval-video", "closed loop on a video clip: known FAP trajectories, tracked and smoothed"),
         ],
     ),
     (

@@ -25,6 +25,7 @@ pub mod encode_rate;
 pub mod estimate;
 pub mod eval_landmarks;
 pub mod eval_synthesis;
+pub mod eval_video;
 pub mod export;
 pub mod fap;
 pub mod help;
@@ -74,6 +75,8 @@ pub enum Command {
     EvalLandmarks(eval_landmarks::EvalLandmarksArgs),
     /// Closed loop: render an avatar with known FAPs, estimate them back, compare.
     EvalSynthesis(eval_synthesis::EvalSynthesisArgs),
+    /// Closed loop on video: render known FAP trajectories, encode, estimate them back.
+    EvalVideo(eval_video::EvalVideoArgs),
     /// Encode a .fap file as an FBA stream.
     Encode(encode::EncodeArgs),
     /// Decode an FBA stream to a .fap file.
@@ -147,6 +150,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
         Command::Estimate(a) => estimate::run(a),
         Command::EvalLandmarks(a) => eval_landmarks::run(a),
         Command::EvalSynthesis(a) => eval_synthesis::run(a),
+        Command::EvalVideo(a) => eval_video::run(a),
         Command::Play(a) => play::run(&a).map(|()| ExitCode::SUCCESS),
         Command::Render(a) => render::run(&a).map(|()| ExitCode::SUCCESS),
         Command::Export(a) => export::run(&a).map(|()| ExitCode::SUCCESS),

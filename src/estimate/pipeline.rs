@@ -166,6 +166,30 @@ impl Estimator {
         self.locate_detection(img, det, faces, messages)
     }
 
+    /// Locate the feature points from one Face Mesh pass on a given ROI, without detection
+    /// (the video tracker: the ROI comes from the previous frame's landmarks,
+    /// [`super::mesh::roi_from_landmarks`]). Mesh points only (no seed refinement, whatever
+    /// the method). `NoFace` when the mesh's face presence is below [`MIN_PRESENCE`].
+    pub fn locate_roi(&self, img: &RgbImage, roi: super::geometry::Roi, iris: bool) -> Result<Located, EstimateError> {
+        let mesh = self.mesh.run_roi(img, roi)?;
+        if mesh.presence < MIN_PRESENCE {
+            return Err(EstimateError::NoFace { region: None });
+        }
+        let irises = if iris && self.options.iris { Some(self.iris.run(img, &mesh)?) } else { None };
+        let pose = self.canonical.fit_pose(&mesh);
+        Ok(Located {
+            points: mesh_points(&mesh, irises.as_ref()),
+            detection: None,
+            faces: 1,
+            mesh: Some(mesh),
+            irises,
+            pose,
+            head: pose.map(|p| head_angles(&p.rotation)),
+            seed: None,
+            messages: Vec::new(),
+        })
+    }
+
     /// Locate the feature points of a given detection.
     pub fn locate_detection(
         &self,
