@@ -12,7 +12,11 @@ use fba::video::probe::{probe, Input};
 use fba::video::VideoError;
 
 fn tools() -> bool {
-    common::require_tool(common::runs("ffmpeg") && common::runs("ffprobe"), "ffmpeg", "apt-get install ffmpeg")
+    common::require_tool(
+        fba::render::output::tool_available("ffmpeg") && fba::render::output::tool_available("ffprobe"),
+        "ffmpeg",
+        "apt-get install ffmpeg",
+    )
 }
 
 fn ffmpeg(args: &[&str]) {

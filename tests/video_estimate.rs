@@ -32,13 +32,25 @@ fn fba(args: &[&std::ffi::OsStr]) -> std::process::Output {
 
 #[test]
 fn a_clip_becomes_a_tracked_fap_stream_at_its_rate() {
-    if !common::require_tool(common::runs("ffmpeg") && common::runs("ffprobe"), "ffmpeg", "apt-get install ffmpeg") {
+    if !common::require_tool(
+        fba::render::output::tool_available("ffmpeg") && fba::render::output::tool_available("ffprobe"),
+        "ffmpeg",
+        "apt-get install ffmpeg",
+    ) {
         return;
     }
     let d = tempfile::tempdir().unwrap();
     let clip = clip(d.path());
     let (fap, json) = (d.path().join("out.fap"), d.path().join("r.json"));
-    let out = fba(&[clip.as_os_str(), "--lips".as_ref(), "outer".as_ref(), "-o".as_ref(), fap.as_os_str(), "--json".as_ref(), json.as_os_str()]);
+    let out = fba(&[
+        clip.as_os_str(),
+        "--lips".as_ref(),
+        "outer".as_ref(),
+        "-o".as_ref(),
+        fap.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let f = fba::fap::parse_fap(&std::fs::read(&fap).unwrap(), "out.fap").unwrap();
     assert_eq!(f.sequence.frame_rate, 25.0);

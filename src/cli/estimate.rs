@@ -341,7 +341,11 @@ fn run_video(a: &EstimateArgs, input: crate::video::probe::Input) -> Result<Exit
     })?;
     let defaults = VideoOptions::default();
     let opts = VideoOptions {
-        decode: crate::video::decode::DecodeOptions { start: a.start, duration: a.duration, every: a.every.unwrap_or(1) },
+        decode: crate::video::decode::DecodeOptions {
+            start: a.start,
+            duration: a.duration,
+            every: a.every.unwrap_or(1),
+        },
         rate: a.fps,
         neutral,
         track: crate::video::track::TrackOptions {
@@ -383,7 +387,11 @@ fn run_video(a: &EstimateArgs, input: crate::video::probe::Input) -> Result<Exit
         eprintln!("{} frame {}: {} ({})", report.input, f.frame, f.status, f.messages.join("; "));
     }
     if a.strict && report.failed > 0 {
-        return Err(format!("{} of {} frames failed (--strict); nothing written", report.failed, report.frames_estimated).into());
+        return Err(format!(
+            "{} of {} frames failed (--strict); nothing written",
+            report.failed, report.frames_estimated
+        )
+        .into());
     }
     let mut outputs = crate::io::OutputSet::new();
     let json = serde_json::to_string_pretty(&report)?;

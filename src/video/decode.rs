@@ -140,13 +140,7 @@ fn read_full(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     Ok(got)
 }
 
-fn read_pipe(
-    mut child: Child,
-    path: &Path,
-    (w, h): (u32, u32),
-    every: u32,
-    tx: &SyncSender<Result<Item, VideoError>>,
-) {
+fn read_pipe(mut child: Child, path: &Path, (w, h): (u32, u32), every: u32, tx: &SyncSender<Result<Item, VideoError>>) {
     let stderr = child.stderr.take().map(|mut e| {
         std::thread::spawn(move || {
             let mut text = String::new();
@@ -171,7 +165,8 @@ fn read_pipe(
                 break;
             }
             if got < frame_bytes {
-                failure = Some(VideoError::Truncated { path: path.to_path_buf(), frame: index, got, expected: frame_bytes });
+                failure =
+                    Some(VideoError::Truncated { path: path.to_path_buf(), frame: index, got, expected: frame_bytes });
                 break;
             }
             if index % u64::from(every) == 0 {
@@ -211,9 +206,10 @@ fn read_pipe(
 fn read_images(list: &[PathBuf], (w, h): (u32, u32), every: u32, tx: &SyncSender<Result<Item, VideoError>>) {
     for (i, p) in list.iter().enumerate().step_by(every as usize) {
         let index = i as u64;
-        let item = match crate::io::read_file(p).map_err(|e| e.to_string()).and_then(|b| {
-            image::load_from_memory(&b).map(|i| i.to_rgb8()).map_err(|e| format!("{}: {e}", p.display()))
-        }) {
+        let item = match crate::io::read_file(p)
+            .map_err(|e| e.to_string())
+            .and_then(|b| image::load_from_memory(&b).map(|i| i.to_rgb8()).map_err(|e| format!("{}: {e}", p.display())))
+        {
             Ok(image) if image.dimensions() != (w, h) => {
                 let (got_w, got_h) = image.dimensions();
                 let _ = tx.send(Err(VideoError::SizeChange { path: p.clone(), frame: index, got_w, got_h, w, h }));

@@ -86,7 +86,8 @@ where
             match f {
                 Ok(img) => {
                     if let Err(e) = pipe.write_all(img.as_raw()) {
-                        result = Err(VideoError::Io(crate::io::IoError::new(Path::new(FFMPEG), "cannot send frames to", e)));
+                        result =
+                            Err(VideoError::Io(crate::io::IoError::new(Path::new(FFMPEG), "cannot send frames to", e)));
                         break;
                     }
                 }

@@ -127,7 +127,8 @@ pub fn parse_probe(path: &Path, json: &[u8]) -> Result<VideoInfo, VideoError> {
         .and_then(parse_rate)
         .or_else(|| text("r_frame_rate").and_then(parse_rate))
         .ok_or_else(|| bad("the video stream has no frame rate".into()))?;
-    let duration = v.get("format").and_then(|f| f.get("duration")).and_then(|d| d.as_str()).and_then(|d| d.parse().ok());
+    let duration =
+        v.get("format").and_then(|f| f.get("duration")).and_then(|d| d.as_str()).and_then(|d| d.parse().ok());
     let frames = text("nb_frames")
         .and_then(|n| n.parse::<u64>().ok())
         .filter(|&n| n > 0)

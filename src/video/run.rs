@@ -138,8 +138,8 @@ pub fn run(
     });
     let mut neutral: Option<PhotoPoints> = match &opts.neutral {
         NeutralSource::Photo(p) => {
-            let (lp, _, _) =
-                locate_file(est, p).map_err(|e| VideoError::Neutral { source_name: p.display().to_string(), reason: e.to_string() })?;
+            let (lp, _, _) = locate_file(est, p)
+                .map_err(|e| VideoError::Neutral { source_name: p.display().to_string(), reason: e.to_string() })?;
             Some(lp.points)
         }
         NeutralSource::Frame(_) => None,
@@ -222,9 +222,19 @@ pub fn run(
             (p, Some(n)) => {
                 for (k, q) in std::mem::take(&mut pending) {
                     let f = report.frames.get(k).map_or(0, |f| f.frame as u32);
-                    emit(&mut seq, &mut report, k, f, faps_of(f, n, &q, &seq_opts), &mut smoother, &mut last_index, rate);
+                    emit(
+                        &mut seq,
+                        &mut report,
+                        k,
+                        f,
+                        faps_of(f, n, &q, &seq_opts),
+                        &mut smoother,
+                        &mut last_index,
+                        rate,
+                    );
                 }
-                let r = p.ok_or_else(|| report.frames.get(k).and_then(|f| f.messages.last().cloned()).unwrap_or_default());
+                let r =
+                    p.ok_or_else(|| report.frames.get(k).and_then(|f| f.messages.last().cloned()).unwrap_or_default());
                 let r = r.and_then(|p| faps_of(number, n, &p, &seq_opts));
                 emit(&mut seq, &mut report, k, number, r, &mut smoother, &mut last_index, rate);
             }
@@ -240,7 +250,9 @@ pub fn run(
     report.ms_per_frame = started.elapsed().as_secs_f64() * 1000.0 / report.frames_estimated.max(1) as f64;
     let Some(_) = neutral else {
         let reason = match opts.neutral {
-            NeutralSource::Frame(k) if report.frames.iter().all(|f| f.frame != k) => format!("the input has no frame {k} (with --every {every})"),
+            NeutralSource::Frame(k) if report.frames.iter().all(|f| f.frame != k) => {
+                format!("the input has no frame {k} (with --every {every})")
+            }
             _ => "the face was not found".to_string(),
         };
         return Err(VideoError::Neutral { source_name: neutral_name, reason });
@@ -253,7 +265,12 @@ pub fn run(
 }
 
 /// A clip that delivers clearly fewer frames than its header says was cut short.
-fn check_complete(path: &std::path::Path, info: &VideoInfo, opts: &VideoOptions, decoded: Option<u64>) -> Result<(), VideoError> {
+fn check_complete(
+    path: &std::path::Path,
+    info: &VideoInfo,
+    opts: &VideoOptions,
+    decoded: Option<u64>,
+) -> Result<(), VideoError> {
     let whole = opts.decode.start.is_none() && opts.decode.duration.is_none();
     if let (true, Some(expected), Some(got)) = (whole, info.frames, decoded) {
         let slack = (expected / 50).max(2);
