@@ -17,6 +17,7 @@ pub mod animate;
 pub mod bap;
 pub mod bitstream;
 pub mod cli;
+pub mod conformance;
 pub mod demo;
 pub mod estimate;
 pub mod export;

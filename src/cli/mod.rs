@@ -16,6 +16,7 @@ macro_rules! sayln {
 }
 
 pub mod compare;
+pub mod conformance;
 pub mod decode;
 pub mod deform;
 pub mod demo;
@@ -34,6 +35,7 @@ pub mod play;
 pub mod render;
 pub mod rig;
 pub mod stdout;
+pub mod vectors;
 pub mod vrml;
 
 /// MPEG-4 Face and Body Animation toolchain.
@@ -78,6 +80,10 @@ pub enum Command {
     Decode(decode::DecodeArgs),
     /// Print the syntax trace of an FBA stream.
     Dump(dump::DumpArgs),
+    /// Run a decoder or encoder over a conformance suite (exit 0 all pass, 1 any fails, 2 error).
+    Conformance(conformance::ConformanceArgs),
+    /// Generate the reproducible conformance suite.
+    Vectors(vectors::VectorsArgs),
     /// Generate FaceDefTables for a neutral head from its MPEG-4 feature points.
     Rig(rig::RigArgs),
     /// Rebuild the project's sample avatar (samples/avatar.wrl) from samples/avatar/.
@@ -139,6 +145,8 @@ pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
         Command::Encode(a) => encode::run(a),
         Command::Decode(a) => decode::run(a),
         Command::Dump(a) => dump::run(a),
+        Command::Conformance(a) => conformance::run(a),
+        Command::Vectors(a) => vectors::run(a),
         Command::Rig(a) => rig::run(&a).map(|()| ExitCode::SUCCESS),
         Command::SampleAvatar(a) => rig::run_sample(&a).map(|()| ExitCode::SUCCESS),
         Command::SampleHuman(a) => human::run(&a).map(|()| ExitCode::SUCCESS),
