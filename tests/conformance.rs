@@ -49,8 +49,16 @@ fn fba_decode_passes_the_bundled_suite() {
     let dir = tempfile::tempdir().unwrap();
     let (j, x) = (dir.path().join("r.json"), dir.path().join("r.xml"));
     let out = kit(&[
-        "conformance", "decoder", "--run", &decode_cmd(), "--jobs", "2",
-        "--json", j.to_str().unwrap(), "--junit", x.to_str().unwrap(),
+        "conformance",
+        "decoder",
+        "--run",
+        &decode_cmd(),
+        "--jobs",
+        "2",
+        "--json",
+        j.to_str().unwrap(),
+        "--junit",
+        x.to_str().unwrap(),
     ]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
@@ -87,10 +95,14 @@ fn a_decoder_wrong_in_one_value_is_named_with_frame_parameter_and_bit_offset() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{text}");
     let v = json(&j);
-    let failing: Vec<&serde_json::Value> = v["results"].as_array().unwrap().iter().filter(|r| r["pass"] == false).collect();
+    let failing: Vec<&serde_json::Value> =
+        v["results"].as_array().unwrap().iter().filter(|r| r["pass"] == false).collect();
     assert_eq!(failing.len(), 1, "{text}");
     let r = failing[0];
-    assert_eq!((r["name"].as_str(), r["frame"].as_u64(), r["parameter"].as_u64()), (Some("face_q1_ip0"), Some(4), Some(3)));
+    assert_eq!(
+        (r["name"].as_str(), r["frame"].as_u64(), r["parameter"].as_u64()),
+        (Some("face_q1_ip0"), Some(4), Some(3))
+    );
     let d = &r["verdict"]["difference"];
     assert_eq!(d["got"].as_i64().unwrap() - d["expected"].as_i64().unwrap(), 1);
     // The bit offset is the frame's offset in the stream (what `fba dump` prints).
@@ -205,8 +217,16 @@ fn an_encoder_that_corrupts_a_bit_is_caught_at_its_offset() {
     let x = dir.path().join("r.xml");
     let run = format!("sh '{}' {{in}} {{out}} {{name}}", script.display());
     let out = kit(&[
-        "conformance", "encoder", "--inputs", inputs.to_str().unwrap(), "--run", &run,
-        "--json", j.to_str().unwrap(), "--junit", x.to_str().unwrap(),
+        "conformance",
+        "encoder",
+        "--inputs",
+        inputs.to_str().unwrap(),
+        "--run",
+        &run,
+        "--json",
+        j.to_str().unwrap(),
+        "--junit",
+        x.to_str().unwrap(),
     ]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{text}");
@@ -252,7 +272,16 @@ fn an_encoder_beyond_the_quantisation_bound_is_caught() {
     std::fs::write(&shifted, lines.join("\n") + "\n").unwrap();
     let run = format!("'{}' encode '{}' -o {{out}}", fba_bin(), shifted.display());
     let j = dir.path().join("r.json");
-    let out = kit(&["conformance", "encoder", "--inputs", inputs.to_str().unwrap(), "--run", &run, "--json", j.to_str().unwrap()]);
+    let out = kit(&[
+        "conformance",
+        "encoder",
+        "--inputs",
+        inputs.to_str().unwrap(),
+        "--run",
+        &run,
+        "--json",
+        j.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
     let v = json(&j);
     let r = &v["results"][0];

@@ -36,10 +36,31 @@ fn the_manifest_checks_out_and_covers_the_syntax() {
     let all: std::collections::BTreeSet<&str> =
         m.streams.iter().flat_map(|s| s.features.iter().map(String::as_str)).collect();
     for want in [
-        "face", "body", "face+body", "fap_quant=0", "fap_quant=31", "bap_quant=0", "bap_quant=31", "fap_mask_type=0",
-        "fap_mask_type=1", "fap_mask_type=2", "fap_mask_type=3", "bap_mask_type=1", "bap_mask_type=3", "ranges=31",
-        "ranges=varied", "p_frames", "i_frames>1", "skipped_frames", "time_code", "frequency_offset", "visemes",
-        "expressions", "plane_start_codes", "range_limit_values", "gender",
+        "face",
+        "body",
+        "face+body",
+        "fap_quant=0",
+        "fap_quant=31",
+        "bap_quant=0",
+        "bap_quant=31",
+        "fap_mask_type=0",
+        "fap_mask_type=1",
+        "fap_mask_type=2",
+        "fap_mask_type=3",
+        "bap_mask_type=1",
+        "bap_mask_type=3",
+        "ranges=31",
+        "ranges=varied",
+        "p_frames",
+        "i_frames>1",
+        "skipped_frames",
+        "time_code",
+        "frequency_offset",
+        "visemes",
+        "expressions",
+        "plane_start_codes",
+        "range_limit_values",
+        "gender",
     ] {
         assert!(all.contains(want), "no stream of the generated suite has {want}: {all:?}");
     }

@@ -121,7 +121,12 @@ fn options(c: &Common, tolerance: u64) -> Result<(RunOptions, bool), String> {
     Ok((opts, remove))
 }
 
-fn finish(report: &Report, c: &Common, opts: &RunOptions, remove: bool) -> Result<ExitCode, Box<dyn std::error::Error>> {
+fn finish(
+    report: &Report,
+    c: &Common,
+    opts: &RunOptions,
+    remove: bool,
+) -> Result<ExitCode, Box<dyn std::error::Error>> {
     if let Some(p) = &c.json {
         let text = serde_json::to_string_pretty(&report.to_json())? + "\n";
         crate::io::write_atomic(p, text.as_bytes())?;

@@ -114,8 +114,8 @@ fn add_high_level(rng: &mut Rng, s: &mut FapSequence, visemes: bool, expressions
 
 /// A few FAPs of several groups (partial groups: mask type 1).
 const SOME_FAPS: [u8; 8] = [3, 4, 5, 19, 31, 41, 48, 49];
-/// A few BAPs of several groups (partial groups).
-const SOME_BAPS: [u16; 9] = [1, 2, 4, 6, 8, 33, 48, 49, 181];
+/// A few BAPs of several groups (group 1 complete: mask type 3; the others partial).
+const SOME_BAPS: [u16; 10] = [1, 2, 3, 4, 6, 8, 33, 48, 49, 181];
 
 fn settings(f: impl FnOnce(&mut EncoderSettings)) -> EncoderSettings {
     let mut s = EncoderSettings::default();
@@ -123,7 +123,13 @@ fn settings(f: impl FnOnce(&mut EncoderSettings)) -> EncoderSettings {
     s
 }
 
-fn case(name: &str, face: Option<FapSequence>, body: Option<BapSequence>, s: EncoderSettings, expect: &'static [&'static str]) -> Case {
+fn case(
+    name: &str,
+    face: Option<FapSequence>,
+    body: Option<BapSequence>,
+    s: EncoderSettings,
+    expect: &'static [&'static str],
+) -> Case {
     Case { name: name.into(), face, body, settings: s, controls: Vec::new(), features: Vec::new(), expect }
 }
 
@@ -159,7 +165,8 @@ fn limits_body(name: &str) -> BapSequence {
 /// Masks that change: partial group, full group, empty group, another group (I frames at the
 /// changes, mask types 0, 1 and 3).
 fn mask_changes(rng: &mut Rng, name: &str) -> FapSequence {
-    let sets: [&[u8]; 4] = [&[3, 4, 5], &[3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18], &[48, 49, 50], &[19, 20, 41]];
+    let sets: [&[u8]; 4] =
+        [&[3, 4, 5], &[3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18], &[48, 49, 50], &[19, 20, 41]];
     let mut s = FapSequence::new(name, 25.0);
     for (k, set) in sets.iter().enumerate() {
         let part = face_walk(rng, name, 5, set, 40);
@@ -178,29 +185,192 @@ pub fn cases(seed: u64) -> Vec<Case> {
     let bwalk = |name: &str, frames: u32, baps: &[u16], step: i32| body_walk(&mut r(name), name, frames, baps, step);
     let all_faps: Vec<u8> = (3..=68).collect();
     let mut v = vec![
-        case("face_q1_ip0", Some(walk("face_q1_ip0", 20, &SOME_FAPS, 30)), None, settings(|_| {}), &["face", "fap_quant=1", "p_frames", "fap_mask_type=1"]),
-        case("face_q0", Some(walk("face_q0", 16, &SOME_FAPS, 30)), None, settings(|s| s.fap_quant = 0), &["fap_quant=0"]),
-        case("face_q2_ip5", Some(walk("face_q2_ip5", 20, &SOME_FAPS, 60)), None, settings(|s| { s.fap_quant = 2; s.intra_period = 5 }), &["fap_quant=2", "i_frames>1"]),
-        case("face_q7_ip3", Some(walk("face_q7_ip3", 16, &SOME_FAPS, 90)), None, settings(|s| { s.fap_quant = 7; s.intra_period = 3 }), &["fap_quant=7"]),
-        case("face_q31", Some(walk("face_q31", 16, &SOME_FAPS, 200)), None, settings(|s| s.fap_quant = 31), &["fap_quant=31"]),
-        case("face_all_faps", Some(walk("face_all_faps", 12, &all_faps, 20)), None, settings(|_| {}), &["fap_mask_type=3"]),
-        case("face_explicit_masks", Some(walk("face_explicit_masks", 12, all_faps.get(..30).unwrap_or(&all_faps), 20)), None, settings(|s| s.mask_types = MaskTypeChoice::Explicit), &["fap_mask_type=1"]),
-        case("face_mask_changes", Some(mask_changes(&mut r("face_mask_changes"), "face_mask_changes")), None, settings(|_| {}), &["i_frames>1", "fap_mask_type=0", "fap_mask_type=3"]),
-        case("face_tight_ranges", Some(walk("face_tight_ranges", 20, &SOME_FAPS, 25)), None, settings(|s| { s.ranges = RangeChoice::Tightest; s.intra_period = 10 }), &["ranges=varied"]),
-        case("face_range_limits", Some(limits_face("face_range_limits")), None, settings(|s| s.ranges = RangeChoice::Fixed(2)), &["range_limit_values", "ranges=varied"]),
-        case("face_rate_30", Some(walk("face_rate_30", 12, &SOME_FAPS, 30)), None, settings(|s| s.frame_rate = Some(30.0)), &["frame_rate=30"]),
-        case("face_rate_ntsc", Some(walk("face_rate_ntsc", 12, &SOME_FAPS, 30)), None, settings(|s| { s.frame_rate = Some(30.0); s.frequency_offset = true }), &["frequency_offset"]),
-        case("face_rate_12_5", Some(walk("face_rate_12_5", 12, &SOME_FAPS, 30)), None, settings(|s| s.frame_rate = Some(12.5)), &["frame_rate=12.5"]),
-        case("face_plane_start_codes", Some(walk("face_plane_start_codes", 12, &SOME_FAPS, 30)), None, settings(|s| { s.plane_start_codes = true; s.intra_period = 4 }), &["plane_start_codes"]),
-        case("face_gender", Some(walk("face_gender", 8, &SOME_FAPS, 30)), None, settings(|s| s.gender = true), &["gender"]),
-        case("body_bq1", None, Some(bwalk("body_bq1", 16, &SOME_BAPS, 40)), settings(|_| {}), &["body", "bap_quant=1", "bap_mask_type=1", "bap_mask_type=3"]),
-        case("body_bq0", None, Some(bwalk("body_bq0", 12, &SOME_BAPS, 40)), settings(|s| s.bap_quant = 0), &["bap_quant=0"]),
-        case("body_bq5_ip4", None, Some(bwalk("body_bq5_ip4", 16, &SOME_BAPS, 80)), settings(|s| { s.bap_quant = 5; s.intra_period = 4 }), &["bap_quant=5", "i_frames>1"]),
-        case("body_bq31", None, Some(bwalk("body_bq31", 12, &SOME_BAPS, 200)), settings(|s| s.bap_quant = 31), &["bap_quant=31"]),
-        case("body_explicit_tight", None, Some(bwalk("body_explicit_tight", 12, &SOME_BAPS, 30)), settings(|s| { s.mask_types = MaskTypeChoice::Explicit; s.ranges = RangeChoice::Tightest }), &["ranges=varied"]),
-        case("body_range_limits", None, Some(limits_body("body_range_limits")), settings(|s| s.ranges = RangeChoice::Fixed(2)), &["range_limit_values"]),
-        case("body_rate_10", None, Some(bwalk("body_rate_10", 10, &SOME_BAPS, 30)), settings(|s| s.frame_rate = Some(10.0)), &["frame_rate=10"]),
-        case("fb_fq2_bq3", Some(walk("fb_fq2_bq3", 14, &SOME_FAPS, 40)), Some(bwalk("fb_fq2_bq3", 14, &SOME_BAPS, 40)), settings(|s| { s.fap_quant = 2; s.bap_quant = 3; s.intra_period = 7 }), &["face+body", "fap_quant=2", "bap_quant=3"]),
+        case(
+            "face_q1_ip0",
+            Some(walk("face_q1_ip0", 20, &SOME_FAPS, 30)),
+            None,
+            settings(|_| {}),
+            &["face", "fap_quant=1", "p_frames", "fap_mask_type=1"],
+        ),
+        case(
+            "face_q0",
+            Some(walk("face_q0", 16, &SOME_FAPS, 30)),
+            None,
+            settings(|s| s.fap_quant = 0),
+            &["fap_quant=0"],
+        ),
+        case(
+            "face_q2_ip5",
+            Some(walk("face_q2_ip5", 20, &SOME_FAPS, 60)),
+            None,
+            settings(|s| {
+                s.fap_quant = 2;
+                s.intra_period = 5
+            }),
+            &["fap_quant=2", "i_frames>1"],
+        ),
+        case(
+            "face_q7_ip3",
+            Some(walk("face_q7_ip3", 16, &SOME_FAPS, 90)),
+            None,
+            settings(|s| {
+                s.fap_quant = 7;
+                s.intra_period = 3
+            }),
+            &["fap_quant=7"],
+        ),
+        case(
+            "face_q31",
+            Some(walk("face_q31", 16, &SOME_FAPS, 200)),
+            None,
+            settings(|s| s.fap_quant = 31),
+            &["fap_quant=31"],
+        ),
+        case(
+            "face_all_faps",
+            Some(walk("face_all_faps", 12, &all_faps, 20)),
+            None,
+            settings(|_| {}),
+            &["fap_mask_type=3"],
+        ),
+        case(
+            "face_explicit_masks",
+            Some(walk("face_explicit_masks", 12, all_faps.get(..30).unwrap_or(&all_faps), 20)),
+            None,
+            settings(|s| s.mask_types = MaskTypeChoice::Explicit),
+            &["fap_mask_type=1"],
+        ),
+        case(
+            "face_mask_changes",
+            Some(mask_changes(&mut r("face_mask_changes"), "face_mask_changes")),
+            None,
+            settings(|_| {}),
+            &["i_frames>1", "fap_mask_type=0", "fap_mask_type=3"],
+        ),
+        case(
+            "face_tight_ranges",
+            Some(walk("face_tight_ranges", 20, &SOME_FAPS, 25)),
+            None,
+            settings(|s| {
+                s.ranges = RangeChoice::Tightest;
+                s.intra_period = 10
+            }),
+            &["ranges=varied"],
+        ),
+        case(
+            "face_range_limits",
+            Some(limits_face("face_range_limits")),
+            None,
+            settings(|s| s.ranges = RangeChoice::Fixed(2)),
+            &["range_limit_values", "ranges=varied"],
+        ),
+        case(
+            "face_rate_30",
+            Some(walk("face_rate_30", 12, &SOME_FAPS, 30)),
+            None,
+            settings(|s| s.frame_rate = Some(30.0)),
+            &["frame_rate=30"],
+        ),
+        case(
+            "face_rate_ntsc",
+            Some(walk("face_rate_ntsc", 12, &SOME_FAPS, 30)),
+            None,
+            settings(|s| {
+                s.frame_rate = Some(30.0);
+                s.frequency_offset = true
+            }),
+            &["frequency_offset"],
+        ),
+        case(
+            "face_rate_12_5",
+            Some(walk("face_rate_12_5", 12, &SOME_FAPS, 30)),
+            None,
+            settings(|s| s.frame_rate = Some(12.5)),
+            &["frame_rate=12.5"],
+        ),
+        case(
+            "face_plane_start_codes",
+            Some(walk("face_plane_start_codes", 12, &SOME_FAPS, 30)),
+            None,
+            settings(|s| {
+                s.plane_start_codes = true;
+                s.intra_period = 4
+            }),
+            &["plane_start_codes"],
+        ),
+        case(
+            "face_gender",
+            Some(walk("face_gender", 8, &SOME_FAPS, 30)),
+            None,
+            settings(|s| s.gender = true),
+            &["gender"],
+        ),
+        case(
+            "body_bq1",
+            None,
+            Some(bwalk("body_bq1", 16, &SOME_BAPS, 40)),
+            settings(|_| {}),
+            &["body", "bap_quant=1", "bap_mask_type=1", "bap_mask_type=3"],
+        ),
+        case(
+            "body_bq0",
+            None,
+            Some(bwalk("body_bq0", 12, &SOME_BAPS, 40)),
+            settings(|s| s.bap_quant = 0),
+            &["bap_quant=0"],
+        ),
+        case(
+            "body_bq5_ip4",
+            None,
+            Some(bwalk("body_bq5_ip4", 16, &SOME_BAPS, 80)),
+            settings(|s| {
+                s.bap_quant = 5;
+                s.intra_period = 4
+            }),
+            &["bap_quant=5", "i_frames>1"],
+        ),
+        case(
+            "body_bq31",
+            None,
+            Some(bwalk("body_bq31", 12, &SOME_BAPS, 200)),
+            settings(|s| s.bap_quant = 31),
+            &["bap_quant=31"],
+        ),
+        case(
+            "body_explicit_tight",
+            None,
+            Some(bwalk("body_explicit_tight", 12, &SOME_BAPS, 30)),
+            settings(|s| {
+                s.mask_types = MaskTypeChoice::Explicit;
+                s.ranges = RangeChoice::Tightest
+            }),
+            &["ranges=varied"],
+        ),
+        case(
+            "body_range_limits",
+            None,
+            Some(limits_body("body_range_limits")),
+            settings(|s| s.ranges = RangeChoice::Fixed(2)),
+            &["range_limit_values"],
+        ),
+        case(
+            "body_rate_10",
+            None,
+            Some(bwalk("body_rate_10", 10, &SOME_BAPS, 30)),
+            settings(|s| s.frame_rate = Some(10.0)),
+            &["frame_rate=10"],
+        ),
+        case(
+            "fb_fq2_bq3",
+            Some(walk("fb_fq2_bq3", 14, &SOME_FAPS, 40)),
+            Some(bwalk("fb_fq2_bq3", 14, &SOME_BAPS, 40)),
+            settings(|s| {
+                s.fap_quant = 2;
+                s.bap_quant = 3;
+                s.intra_period = 7
+            }),
+            &["face+body", "fap_quant=2", "bap_quant=3"],
+        ),
     ];
     // Visemes and expressions, alone and together, with low-level FAPs.
     let mut vis = walk("face_visemes", 16, &[3, 4, 5], 30);
@@ -208,11 +378,23 @@ pub fn cases(seed: u64) -> Vec<Case> {
     v.push(case("face_visemes", Some(vis), None, settings(|_| {}), &["visemes"]));
     let mut expr = walk("face_expressions_q3", 16, &[19, 20], 30);
     add_high_level(&mut r("face_expressions_q3+"), &mut expr, false, true);
-    v.push(case("face_expressions_q3", Some(expr), None, settings(|s| s.fap_quant = 3), &["expressions", "fap_quant=3"]));
+    v.push(case(
+        "face_expressions_q3",
+        Some(expr),
+        None,
+        settings(|s| s.fap_quant = 3),
+        &["expressions", "fap_quant=3"],
+    ));
     let mut both = walk("fb_visemes_expressions", 12, &SOME_FAPS, 30);
     add_high_level(&mut r("fb_visemes_expressions+"), &mut both, true, true);
     let body = bwalk("fb_visemes_expressions", 12, &SOME_BAPS, 30);
-    v.push(case("fb_visemes_expressions", Some(both), Some(body), settings(|s| s.bap_quant = 2), &["visemes", "expressions", "face+body"]));
+    v.push(case(
+        "fb_visemes_expressions",
+        Some(both),
+        Some(body),
+        settings(|s| s.bap_quant = 2),
+        &["visemes", "expressions", "face+body"],
+    ));
     // Interpolated groups (mask type 2).
     let mut interp = walk("face_interpolate", 12, &SOME_FAPS, 30);
     for f in &mut interp.frames {

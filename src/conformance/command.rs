@@ -296,7 +296,9 @@ pub fn run(argv: &[String], dir: &Path, timeout: Duration) -> RunOutcome {
         .and_then(|o| std::fs::File::create(dir.join("stderr.txt")).map(|e| (o, e)));
     let (stdout, stderr) = match files {
         Ok(f) => f,
-        Err(e) => return done(Exit::SpawnFailed { error: format!("creating the output files in {}: {e}", dir.display()) }),
+        Err(e) => {
+            return done(Exit::SpawnFailed { error: format!("creating the output files in {}: {e}", dir.display()) })
+        }
     };
     let mut cmd = Command::new(program);
     cmd.args(args).current_dir(dir).stdin(Stdio::null()).stdout(stdout).stderr(stderr);

@@ -4,7 +4,8 @@
 //! quantiser step in force at that frame (`QP x fap_quant` for a low-level FAP, `fap_quant` for
 //! viseme blends and expression intensities, `BQP x bap_pred_scale[bap_quant]` for a BAP; 0
 //! with quantiser 0). Selects, flags, masks and frame numbers must be exact, and every input
-//! frame must be coded.
+//! frame must be coded. Frame numbers count from the first input frame (the stream's numbers
+//! start at 0).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -77,7 +78,8 @@ fn check_input(input: &EncoderInput, template: &Template, opts: &RunOptions) -> 
         Err(v) => return StreamResult::new(&input.name, v, Vec::new(), 0.0, Vec::new()),
     };
     let features = input.features.clone().unwrap_or_else(|| input_features(&inp));
-    let result = |v: Verdict, secs: f64, argv: Vec<String>| StreamResult::new(&input.name, v, features.clone(), secs, argv);
+    let result =
+        |v: Verdict, secs: f64, argv: Vec<String>| StreamResult::new(&input.name, v, features.clone(), secs, argv);
     let dir = opts.work_dir.join(&input.name);
     if let Err(e) = std::fs::create_dir_all(&dir) {
         let exit = Exit::SpawnFailed { error: format!("creating {}: {e}", dir.display()) };
@@ -149,7 +151,9 @@ fn check_stream(bytes: &[u8], inp: &Inputs) -> (Verdict, Option<EncoderMetrics>)
     };
     let verdict = match first {
         None => Verdict::Pass,
-        Some((difference, bound)) if bound > 0 || difference.field == "value" => Verdict::OutOfBound { difference, bound },
+        Some((difference, bound)) if bound > 0 || difference.field == "value" => {
+            Verdict::OutOfBound { difference, bound }
+        }
         Some((difference, _)) => Verdict::Differs { difference },
     };
     (verdict, Some(metrics))
@@ -215,15 +219,42 @@ fn note(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn diff(part: &'static str, frame: usize, number: u32, p: Option<u16>, field: &str, e: i64, g: i64, bit: Option<u64>) -> Difference {
-    Difference { part, frame, frame_number: Some(number), parameter: p, field: field.into(), expected: e, got: g, bit_offset: bit }
+fn diff(
+    part: &'static str,
+    frame: usize,
+    number: u32,
+    p: Option<u16>,
+    field: &str,
+    e: i64,
+    g: i64,
+    bit: Option<u64>,
+) -> Difference {
+    Difference {
+        part,
+        frame,
+        frame_number: Some(number),
+        parameter: p,
+        field: field.into(),
+        expected: e,
+        got: g,
+        bit_offset: bit,
+    }
 }
 
-fn compare_face(input: &FapSequence, out: &DecodeOutput, steps: &Steps, worst: &mut Worst, first: &mut Option<(Difference, i64)>) {
+fn compare_face(
+    input: &FapSequence,
+    out: &DecodeOutput,
+    steps: &Steps,
+    worst: &mut Worst,
+    first: &mut Option<(Difference, i64)>,
+) {
     let by_number: BTreeMap<u32, usize> = out.sequence.frames.iter().enumerate().map(|(i, f)| (f.number, i)).collect();
     let offsets: Vec<u64> = out.frames.iter().filter(|f| f.object_mask & 1 != 0).map(|f| f.bit_offset).collect();
+    let base = input.frames.first().map_or(0, |f| f.number);
     for (k, f) in input.frames.iter().enumerate() {
-        let Some((&di, dec)) = by_number.get(&f.number).and_then(|i| Some((i, out.sequence.frames.get(*i)?))) else {
+        let Some((&di, dec)) =
+            by_number.get(&f.number.saturating_sub(base)).and_then(|i| Some((i, out.sequence.frames.get(*i)?)))
+        else {
             if first.is_none() {
                 *first = Some((diff("FAP", k, f.number, None, "frame not coded", 1, 0, None), 0));
             }
@@ -275,11 +306,20 @@ fn compare_face(input: &FapSequence, out: &DecodeOutput, steps: &Steps, worst: &
     }
 }
 
-fn compare_body(input: &BapSequence, out: &DecodeOutput, steps: &Steps, worst: &mut Worst, first: &mut Option<(Difference, i64)>) {
+fn compare_body(
+    input: &BapSequence,
+    out: &DecodeOutput,
+    steps: &Steps,
+    worst: &mut Worst,
+    first: &mut Option<(Difference, i64)>,
+) {
     let by_number: BTreeMap<u32, usize> = out.body.frames.iter().enumerate().map(|(i, f)| (f.number, i)).collect();
     let offsets: Vec<u64> = out.frames.iter().filter(|f| f.object_mask & 2 != 0).map(|f| f.bit_offset).collect();
+    let base = input.frames.first().map_or(0, |f| f.number);
     for (k, f) in input.frames.iter().enumerate() {
-        let Some((&di, dec)) = by_number.get(&f.number).and_then(|i| Some((i, out.body.frames.get(*i)?))) else {
+        let Some((&di, dec)) =
+            by_number.get(&f.number.saturating_sub(base)).and_then(|i| Some((i, out.body.frames.get(*i)?)))
+        else {
             if first.is_none() {
                 *first = Some((diff("BAP", k, f.number, None, "frame not coded", 1, 0, None), 0));
             }
@@ -300,7 +340,8 @@ fn compare_body(input: &BapSequence, out: &DecodeOutput, steps: &Steps, worst: &
                 continue;
             }
             let step = bqp(p, steps.table).unwrap_or(0) * scale;
-            let (e, g) = (i64::from(f.values.get(i).copied().unwrap_or(0)), i64::from(dec.values.get(i).copied().unwrap_or(0)));
+            let (e, g) =
+                (i64::from(f.values.get(i).copied().unwrap_or(0)), i64::from(dec.values.get(i).copied().unwrap_or(0)));
             let make = || diff("BAP", k, f.number, Some(p), "value", e, g, bit);
             note(worst, first, make, e, g, i64::from(step.max(0) / 2), true, || format!("BAP {p}"), k);
         }

@@ -74,7 +74,9 @@ impl Verdict {
         match self {
             Verdict::Pass => "pass".into(),
             Verdict::Differs { difference } => format!("differs: {difference}"),
-            Verdict::OutOfBound { difference, bound } => format!("error beyond the quantiser bound {bound}: {difference}"),
+            Verdict::OutOfBound { difference, bound } => {
+                format!("error beyond the quantiser bound {bound}: {difference}")
+            }
             Verdict::Violation { bit, rule } => format!("syntax violation at bit {bit}: {rule}"),
             Verdict::Command { exit, .. } => match exit {
                 Exit::Success => "command succeeded".into(),
@@ -232,16 +234,15 @@ impl Report {
         let mut s = String::new();
         let width = self.results.iter().map(|r| r.name.len()).max().unwrap_or(4).max(4);
         for r in &self.results {
-            let _ = write!(s, "{:<width$}  {:<14}", r.name, r.status.to_uppercase());
-            match &r.verdict {
-                Verdict::Pass => {}
-                v => {
-                    let _ = write!(s, "  {}", v.describe());
-                }
+            let mut line = format!("{:<width$}  {:<14}", r.name, r.status.to_uppercase());
+            if r.verdict != Verdict::Pass {
+                line.push_str("  ");
+                line.push_str(&r.verdict.describe());
             }
             if let Some(m) = &r.metrics {
-                let _ = write!(s, "  [{} bytes, {:.2} kbit/s, max error {}]", m.bytes, m.kbit_per_s, m.max_error);
+                let _ = write!(line, "  [{} bytes, {:.2} kbit/s, max error {}]", m.bytes, m.kbit_per_s, m.max_error);
             }
+            s.push_str(line.trim_end());
             s.push('\n');
             if let Verdict::Command { stderr_tail, .. } = &r.verdict {
                 for line in stderr_tail.lines().rev().take(5).collect::<Vec<_>>().into_iter().rev() {
@@ -293,12 +294,8 @@ impl Report {
                 continue;
             }
             s.push_str(">\n");
-            let _ = write!(
-                s,
-                "      <failure type=\"{}\" message=\"{}\">",
-                r.status,
-                xml_escape(&r.verdict.describe())
-            );
+            let _ =
+                write!(s, "      <failure type=\"{}\" message=\"{}\">", r.status, xml_escape(&r.verdict.describe()));
             let mut body = format!("features: {}\ncommand: {}\n", r.features.join(" "), r.argv.join(" "));
             if let Verdict::Command { stderr_tail, .. } = &r.verdict {
                 body.push_str("stderr (tail):\n");
@@ -352,7 +349,13 @@ mod tests {
             command: "dec {in} {out}".into(),
             results: vec![
                 StreamResult::new("a", Verdict::Pass, feats(&["face", "p_frames"]), 0.5, vec![]),
-                StreamResult::new("b&", Verdict::Differs { difference: d }, feats(&["face", "skipped_frames"]), 0.25, vec![]),
+                StreamResult::new(
+                    "b&",
+                    Verdict::Differs { difference: d },
+                    feats(&["face", "skipped_frames"]),
+                    0.25,
+                    vec![],
+                ),
                 StreamResult::new(
                     "c",
                     Verdict::Command { exit: Exit::Status { code: 3 }, stderr_tail: "bad \u{1}<x>\n".into() },
