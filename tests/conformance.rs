@@ -190,9 +190,11 @@ fn fba_encode_passes_the_encoder_check_with_bitrate_and_error() {
         let m = &r["metrics"];
         assert!(m["bytes"].as_u64().unwrap() > 9 && m["kbit_per_s"].as_f64().unwrap() > 0.0, "{r}");
     }
-    // Quantised inputs have a non-zero error, within the bound; fap_quant 0 is exact.
+    // `fba encode` quantises with fap_quant 1: errors within half a step, none for values that
+    // are multiples of the step (the range-limit case).
     let get = |name: &str| results.iter().find(|r| r["name"] == name).unwrap();
-    assert_eq!(get("face_q0")["metrics"]["max_error"], 0);
+    assert_eq!(get("face_range_limits")["metrics"]["max_error"], 0);
+    assert!(get("face_q1_ip0")["metrics"]["max_error"].as_i64().unwrap() > 0);
     assert!(text.contains("kbit/s"), "{text}");
 }
 
@@ -209,13 +211,14 @@ fn an_encoder_that_corrupts_a_bit_is_caught_at_its_offset() {
     let script = dir.path().join("corrupt.sh");
     std::fs::write(
         &script,
-        "\"$FBA\" encode \"$1\" -o \"$2\" || exit $?\n\
-         if [ \"$3\" = face_q2_ip5 ]; then python3 -c 'import sys; p=sys.argv[1]; b=bytearray(open(p,\"rb\").read()); b[7]^=0x80; open(p,\"wb\").write(b)' \"$2\"; fi\n",
+        "out=\"$1\"; name=\"$2\"; shift 2\n\
+         \"$FBA\" encode \"$@\" -o \"$out\" || exit $?\n\
+         if [ \"$name\" = face_q2_ip5 ]; then python3 -c 'import sys; p=sys.argv[1]; b=bytearray(open(p,\"rb\").read()); b[7]^=0x80; open(p,\"wb\").write(b)' \"$out\"; fi\n",
     )
     .unwrap();
     let j = dir.path().join("r.json");
     let x = dir.path().join("r.xml");
-    let run = format!("sh '{}' {{in}} {{out}} {{name}}", script.display());
+    let run = format!("sh '{}' {{out}} {{name}} [ {{fap}} ] [ --bap {{bap}} ]", script.display());
     let out = kit(&[
         "conformance",
         "encoder",
@@ -237,7 +240,9 @@ fn an_encoder_that_corrupts_a_bit_is_caught_at_its_offset() {
     assert_eq!(bad.len(), 1, "{text}");
     assert_eq!(bad[0]["name"], "face_q2_ip5");
     assert_eq!(bad[0]["status"], "violation");
-    assert_eq!(bad[0]["verdict"]["bit"], 56, "{}", bad[0]);
+    // The strict decoder locates header errors at the start of the element that holds them:
+    // the face I-frame header (fap_quant and the group masks) starts at bit 51.
+    assert_eq!(bad[0]["verdict"]["bit"], 51, "{}", bad[0]);
     assert!(bad[0]["verdict"]["rule"].as_str().unwrap().contains("marker"), "{}", bad[0]);
     assert!(std::fs::read_to_string(&x).unwrap().contains("<failure type=\"violation\""));
 }
@@ -288,6 +293,9 @@ fn an_encoder_beyond_the_quantisation_bound_is_caught() {
     assert_eq!(r["status"], "out_of_bound", "{r}");
     assert_eq!(r["frame"], 2);
     assert_eq!(r["parameter"], 3);
-    let e = r["metrics"]["max_error"].as_i64().unwrap();
-    assert!((8..=12).contains(&e), "{r}");
+    // 10 FAPU off, give or take half a step (FAP 3 has QP 4): beyond the bound of 2.
+    let d = &r["verdict"]["difference"];
+    assert!((d["got"].as_i64().unwrap() - d["expected"].as_i64().unwrap()).abs() >= 8, "{r}");
+    assert_eq!(r["verdict"]["bound"], 2);
+    assert!(r["metrics"]["max_error"].as_i64().unwrap() >= 8);
 }

@@ -397,7 +397,9 @@ mod tests {
         assert_eq!(Template::parse("a [ [ b ] ]").unwrap_err(), TemplateError::Brackets);
         assert_eq!(Template::parse("a ]").unwrap_err(), TemplateError::Brackets);
         assert_eq!(Template::parse("a [ b").unwrap_err(), TemplateError::Brackets);
-        let t = Template::parse("[ {fap} ] x").unwrap();
+        let t = Template::parse("[ {fap} ]").unwrap();
+        assert_eq!(t.expand(&values(&[])).unwrap_err(), TemplateError::NoProgram);
+        let t = Template::parse("{fap} x").unwrap();
         assert_eq!(t.expand(&values(&[])).unwrap_err(), TemplateError::NoProgram);
     }
 
