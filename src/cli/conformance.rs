@@ -41,8 +41,8 @@ pub struct Common {
     /// Runs in parallel.
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
-    /// Write the report as JSON to this file.
-    #[arg(long)]
+    /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
+    #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// Write the report as JUnit XML to this file.
     #[arg(long)]
@@ -127,19 +127,25 @@ fn finish(
     opts: &RunOptions,
     remove: bool,
 ) -> Result<ExitCode, Box<dyn std::error::Error>> {
+    // The JSON and JUnit reports are written together: both or neither.
+    let mut outputs = crate::io::OutputSet::new();
+    let mut stdout_report = None;
     if let Some(p) = &c.json {
-        let text = serde_json::to_string_pretty(&report.to_json())? + "\n";
-        crate::io::write_atomic(p, text.as_bytes())?;
+        stdout_report = super::json::add(&mut outputs, p, &serde_json::to_string_pretty(&report.to_json())?)?;
     }
     if let Some(p) = &c.junit {
-        crate::io::write_atomic(p, report.to_junit().as_bytes())?;
+        outputs.add(p, report.to_junit().as_bytes())?;
     }
+    outputs.commit()?;
     if remove {
         let _ = std::fs::remove_dir_all(&opts.work_dir);
     } else {
         eprintln!("fba: outputs kept in {}", opts.work_dir.display());
     }
-    super::stdout::write_or_exit(&report.to_text());
+    match stdout_report {
+        Some(json) => super::stdout::write_or_exit(&json),
+        None => super::stdout::write_or_exit(&report.to_text()),
+    }
     Ok(if report.all_pass() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 

@@ -24,6 +24,13 @@ pub const TASKS: &[(&str, &[(&str, &str)])] = &[
         ],
     ),
     (
+        "Conformance testing",
+        &[
+            ("conformance", "run another decoder or encoder over a suite; first difference per stream"),
+            ("vectors", "generate the reproducible conformance suite"),
+        ],
+    ),
+    (
         "Avatars",
         &[
             ("inspect", "meshes, feature points and FaceDefTables of a VRML97 avatar"),
