@@ -16,6 +16,7 @@
 pub mod animate;
 pub mod bap;
 pub mod bitstream;
+pub mod body;
 pub mod cli;
 pub mod demo;
 pub mod estimate;

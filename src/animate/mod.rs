@@ -16,6 +16,7 @@
 //!
 //! Every choice the spec leaves open is an [`Options`] field with its default documented.
 
+pub mod body;
 pub mod clock;
 pub mod deform;
 pub mod engine;
@@ -27,6 +28,7 @@ pub mod normals;
 pub mod state;
 pub mod transform;
 
+pub use body::{BodyEngine, SkinBinding};
 pub use clock::{Interpolation, Timeline};
 pub use deform::{OutOfRange, SignConvention};
 pub use engine::{deform_avatar, Engine};
@@ -157,6 +159,15 @@ pub enum AnimateError {
     /// A size limit of the engine was reached (not a fault of the standard's data model).
     #[error("limit reached: {0}")]
     Limit(String),
+    /// The H-Anim body does not fit the avatar (a skin Shape it lacks, an index beyond the
+    /// skin) or breaks a rule of its own.
+    #[error("H-Anim joint {joint}: {rule}")]
+    BadBody {
+        /// Joint (or Humanoid) concerned.
+        joint: String,
+        /// The rule broken.
+        rule: String,
+    },
 }
 
 impl Avatar {

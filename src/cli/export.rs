@@ -4,13 +4,15 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::play::{load_avatar, load_sequence, Bar};
+use super::play::{load_avatar_and_body, load_streams, Bar, BodyArgs};
 use crate::animate::Interpolation;
 use crate::export::gltf::{write_glb, EmbeddedImage, GltfOptions};
+use crate::export::gltf_skin::skinned_glb_bytes;
 use crate::export::vrml_anim::{write_vrml_animation, VrmlAnimOptions};
 use crate::export::ExportError;
 use crate::render::neutral_pose;
 use crate::render::play::timed_poses;
+use crate::render::play_body::{body_frames, BodyStream};
 
 /// Arguments of `fba export`.
 #[derive(Debug, Args)]
@@ -31,9 +33,59 @@ pub struct ExportArgs {
     /// VRML: play once per click instead of looping.
     #[arg(long)]
     pub no_loop: bool,
+    /// BAP conventions.
+    #[command(flatten)]
+    pub body: BodyArgs,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// A face + body stream on an avatar with a Humanoid: a skinned glTF or, for `.wrl`, the
+/// Humanoid with rigid segments and OrientationInterpolators on its Joints.
+fn export_body(
+    args: &ExportArgs,
+    avatar: &crate::face::Avatar,
+    body: &crate::body::Body,
+    faps: &crate::fap::FapSequence,
+    baps: &crate::bap::BapSequence,
+    glb: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let stream = BodyStream {
+        body,
+        faps: Some(faps),
+        baps,
+        conventions: args.body.conventions(),
+        framing: crate::render::camera::Framing::Body,
+    };
+    let mut bar = Bar::new("posing", args.quiet);
+    let frames = body_frames(avatar, &stream, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?;
+    bar.finish();
+    let neutral = neutral_pose(avatar);
+    if glb {
+        let mut opts = GltfOptions { animation_name: "fba".into(), ..GltfOptions::default() };
+        if let Some(k) = args.max_keys {
+            opts.max_targets = k;
+        }
+        let bytes = skinned_glb_bytes(avatar, body, &frames.skin, &neutral, &frames.faces, &frames.skeletons, &opts)?;
+        crate::io::write_atomic(&args.output, &bytes)?;
+    } else {
+        let opts = crate::export::vrml_body::BodyVrmlOptions { looping: !args.no_loop, title: baps.name.clone() };
+        crate::export::vrml_body::write_body_vrml(
+            &args.output,
+            avatar,
+            body,
+            &frames.skin,
+            &neutral,
+            &frames.faces,
+            &frames.skeletons,
+            &opts,
+        )?;
+    }
+    if !args.quiet {
+        eprintln!("fba: wrote {} ({} frames sampled, skinned)", args.output.display(), frames.faces.len());
+    }
+    Ok(())
 }
 
 /// Run `fba export`.
@@ -42,8 +94,11 @@ pub fn run(args: &ExportArgs) -> Result<(), Box<dyn std::error::Error>> {
     if !matches!(ext.as_deref(), Some("glb") | Some("wrl")) {
         return Err(ExportError::UnknownFormat(args.output.clone()).into());
     }
-    let avatar = load_avatar(&args.avatar)?;
-    let seq = load_sequence(&args.input)?;
+    let (avatar, body) = load_avatar_and_body(&args.avatar)?;
+    let (seq, baps) = load_streams(&args.input)?;
+    if let (Some(body), Some(baps)) = (&body, &baps) {
+        return export_body(args, &avatar, body, &seq, baps, ext.as_deref() == Some("glb"));
+    }
     let mut bar = Bar::new("posing", args.quiet);
     let frames = timed_poses(&avatar, &seq, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?;
     bar.finish();

@@ -8,10 +8,14 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 
+use crate::bap::BapSequence;
+use crate::body::{Body, Conventions};
 use crate::face::Avatar;
 use crate::fap::FapSequence;
+use crate::render::camera::Framing;
 use crate::render::output::OutputKind;
 use crate::render::play::{self, PlayOptions};
+use crate::render::play_body::{self, BodyStream};
 use crate::render::{parse_size, texture, RenderOptions, View};
 
 /// Picture options shared by `play` and `render`.
@@ -59,6 +63,13 @@ pub struct PlayArgs {
     /// Picture options.
     #[command(flatten)]
     pub picture: PictureArgs,
+    /// What the camera frames: face or body (default: body when the stream has BAPs and the
+    /// avatar a Humanoid, else face).
+    #[arg(long)]
+    pub framing: Option<Framing>,
+    /// BAP conventions.
+    #[command(flatten)]
+    pub body: BodyArgs,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -109,7 +120,18 @@ impl Bar {
 
 /// Load an avatar, warning about skipped shapes.
 pub fn load_avatar(path: &Path) -> Result<Avatar, Box<dyn std::error::Error>> {
-    let (avatar, report) = crate::face::load::load_file(path)?;
+    load_avatar_and_body(path).map(|(a, _)| a)
+}
+
+/// Load an avatar and its H-Anim body (None when the file has no Humanoid), warning about
+/// skipped shapes.
+pub fn load_avatar_and_body(path: &Path) -> Result<(Avatar, Option<Body>), Box<dyn std::error::Error>> {
+    let bytes = crate::io::read_file(path)?;
+    let name = path.display().to_string();
+    let scene = crate::vrml::parse(&bytes, &name)?;
+    let (avatar, report) =
+        crate::face::load::avatar_from_scene_with_report(&scene).map_err(|e| e.in_file(&name, &bytes))?;
+    let body = crate::body::body_from_scene(&scene).map_err(|e| format!("{name}: {e}"))?;
     if !report.skipped_shapes.is_empty() {
         eprintln!(
             "fba: warning: {}: skipped non-IndexedFaceSet shapes: {}",
@@ -120,7 +142,7 @@ pub fn load_avatar(path: &Path) -> Result<Avatar, Box<dyn std::error::Error>> {
     for c in &report.lenient {
         eprintln!("fba: warning: {}: {c} (accepted; `fba vrml` writes the standard form)", path.display());
     }
-    Ok(avatar)
+    Ok((avatar, body))
 }
 
 /// Textures of the avatar (warnings for those that do not load).
@@ -149,31 +171,95 @@ pub fn load_sequence(path: &Path) -> Result<FapSequence, Box<dyn std::error::Err
     }
 }
 
+/// Load a stream with its body part: `.fba` (face and body), `.fap` (face only) or `.bap`
+/// (body only). The BAP sequence is None when the stream has no body frames.
+pub fn load_streams(path: &Path) -> Result<(FapSequence, Option<BapSequence>), Box<dyn std::error::Error>> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("bap") => {
+            let file = crate::bap::file::read_bap_file(path)?;
+            let baps = file.sequence;
+            let faps = FapSequence::new(baps.name.clone(), baps.frame_rate);
+            Ok((faps, Some(baps)))
+        }
+        Some("fba") => {
+            let (faps, baps) = load_fba_both(path)?;
+            Ok((faps, Some(baps).filter(|b| !b.frames.is_empty())))
+        }
+        _ => Ok((load_sequence(path)?, None)),
+    }
+}
+
 /// Decode an `.fba` stream. A stream that breaks off after some frames plays what decoded,
 /// with a warning; one with no decodable frame is an error.
 fn load_fba(path: &Path) -> Result<FapSequence, Box<dyn std::error::Error>> {
+    load_fba_both(path).map(|(f, _)| f)
+}
+
+/// [`load_fba`] with the body part.
+fn load_fba_both(path: &Path) -> Result<(FapSequence, BapSequence), Box<dyn std::error::Error>> {
     let bytes = crate::io::read_file(path)?;
     let out = crate::bitstream::decode(&bytes, &crate::bitstream::DecoderOptions::default());
     for w in &out.warnings {
         eprintln!("fba: warning: {}: {w}", path.display());
     }
     let mut seq = out.sequence;
+    let mut body = out.body;
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     if seq.name.is_empty() {
-        seq.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        seq.name = stem.clone();
     }
+    if body.name.is_empty() {
+        body.name = stem;
+    }
+    let frames = seq.frames.len().max(body.frames.len());
     match out.error {
-        Some(e) if seq.frames.is_empty() => Err(format!("{}: {e}", path.display()).into()),
+        Some(e) if frames == 0 => Err(format!("{}: {e}", path.display()).into()),
         Some(e) => {
-            eprintln!("fba: warning: {}: decoding stopped after {} frames: {e}", path.display(), seq.frames.len());
-            Ok(seq)
+            eprintln!("fba: warning: {}: decoding stopped after {frames} frames: {e}", path.display());
+            Ok((seq, body))
         }
-        None => Ok(seq),
+        None => Ok((seq, body)),
+    }
+}
+
+/// BAP conventions and camera framing of `fba play` / `render` / `export`.
+#[derive(Debug, Args, Clone)]
+pub struct BodyArgs {
+    /// BAP rotation axes: visage (signed axes of visage|SDK, default) or greta (+X/+Y/+Z).
+    #[arg(long, default_value = "visage", value_parser = parse_axes)]
+    pub bap_axes: crate::body::pose::AxisConvention,
+    /// Order of one joint's BAP rotations: number (lowest BAP first, default) or xyz.
+    #[arg(long, default_value = "number", value_parser = parse_order)]
+    pub bap_order: crate::body::pose::Order,
+}
+
+impl BodyArgs {
+    /// The conventions.
+    pub fn conventions(&self) -> Conventions {
+        Conventions { axes: self.bap_axes, order: self.bap_order }
+    }
+}
+
+fn parse_axes(s: &str) -> Result<crate::body::pose::AxisConvention, String> {
+    match s {
+        "visage" => Ok(crate::body::pose::AxisConvention::Visage),
+        "greta" => Ok(crate::body::pose::AxisConvention::Greta),
+        _ => Err(format!("unknown BAP axes {s:?}: expected visage or greta")),
+    }
+}
+
+fn parse_order(s: &str) -> Result<crate::body::pose::Order, String> {
+    match s {
+        "number" => Ok(crate::body::pose::Order::BapNumber),
+        "xyz" => Ok(crate::body::pose::Order::XThenYThenZ),
+        _ => Err(format!("unknown BAP order {s:?}: expected number or xyz")),
     }
 }
 
 /// Run `fba play`.
 pub fn run(args: &PlayArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let avatar = load_avatar(&args.avatar)?;
+    let (avatar, body) = load_avatar_and_body(&args.avatar)?;
     let output = OutputKind::from_path(&args.output)?;
     let opts = PlayOptions {
         render: args.picture.options()?,
@@ -190,8 +276,32 @@ pub fn run(args: &PlayArgs) -> Result<(), Box<dyn std::error::Error>> {
             play::play_compare(&avatar, &a, &b, &output, &opts, &mut |d, t| bar.update(d, t))?
         }
         (_, Some(input)) => {
-            let seq = load_sequence(input)?;
-            play::play(&avatar, &seq, &output, &opts, &mut |d, t| bar.update(d, t))?
+            let (seq, baps) = load_streams(input)?;
+            match (&body, baps) {
+                (Some(body), Some(baps)) => {
+                    let stream = BodyStream {
+                        body,
+                        faps: Some(&seq),
+                        baps: &baps,
+                        conventions: args.body.conventions(),
+                        framing: args.framing.unwrap_or(Framing::Body),
+                    };
+                    play_body::play_body(&avatar, &stream, &output, &opts, &mut |d, t| bar.update(d, t))?
+                }
+                (None, Some(_)) if seq.frames.is_empty() => {
+                    return Err(format!(
+                        "{}: the stream has only BAPs but {} has no H-Anim Humanoid to play them on",
+                        input.display(),
+                        args.avatar.display()
+                    )
+                    .into())
+                }
+                (None, Some(_)) => {
+                    eprintln!("fba: warning: {} has no H-Anim Humanoid: playing the face only", args.avatar.display());
+                    play::play(&avatar, &seq, &output, &opts, &mut |d, t| bar.update(d, t))?
+                }
+                (_, None) => play::play(&avatar, &seq, &output, &opts, &mut |d, t| bar.update(d, t))?,
+            }
         }
         _ => return Err("give a stream to play or --compare A B".into()),
     };

@@ -27,14 +27,14 @@ use super::{check_times, joint_frames, moving_meshes, ExportError};
 use crate::face::{Avatar, Pose};
 
 /// glTF component types and buffer targets (glTF 2.0 §5.1, §5.11).
-const FLOAT: u32 = 5126;
-const UNSIGNED_INT: u32 = 5125;
-const ARRAY_BUFFER: u32 = 34962;
-const ELEMENT_ARRAY_BUFFER: u32 = 34963;
-const TRIANGLES: u32 = 4;
-const GLB_MAGIC: u32 = 0x4654_6C67;
-const GLB_JSON: u32 = 0x4E4F_534A;
-const GLB_BIN: u32 = 0x004E_4942;
+pub(super) const FLOAT: u32 = 5126;
+pub(super) const UNSIGNED_INT: u32 = 5125;
+pub(super) const ARRAY_BUFFER: u32 = 34962;
+pub(super) const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+pub(super) const TRIANGLES: u32 = 4;
+pub(super) const GLB_MAGIC: u32 = 0x4654_6C67;
+pub(super) const GLB_JSON: u32 = 0x4E4F_534A;
+pub(super) const GLB_BIN: u32 = 0x004E_4942;
 /// Largest GLB we produce (the format's length field is 32-bit).
 pub const MAX_GLB_BYTES: usize = u32::MAX as usize;
 
@@ -84,7 +84,7 @@ pub use crate::face::TimedPose;
 
 /// Set `key` of a JSON object to `value` (every value this module sets keys on is built as an
 /// object by `json!({...})`).
-fn set(v: &mut Value, key: &str, value: Value) {
+pub(super) fn set(v: &mut Value, key: &str, value: Value) {
     if let Some(obj) = v.as_object_mut() {
         obj.insert(key.to_string(), value);
     }
@@ -92,20 +92,20 @@ fn set(v: &mut Value, key: &str, value: Value) {
 
 /// The binary buffer being filled.
 #[derive(Default)]
-struct Bin {
-    data: Vec<u8>,
-    views: Vec<Value>,
-    accessors: Vec<Value>,
+pub(super) struct Bin {
+    pub(super) data: Vec<u8>,
+    pub(super) views: Vec<Value>,
+    pub(super) accessors: Vec<Value>,
 }
 
 impl Bin {
-    fn align(&mut self) {
+    pub(super) fn align(&mut self) {
         while self.data.len() % 4 != 0 {
             self.data.push(0);
         }
     }
 
-    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+    pub(super) fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
         self.align();
         let offset = self.data.len();
         self.data.extend_from_slice(bytes);
@@ -117,12 +117,12 @@ impl Bin {
         self.views.len() - 1
     }
 
-    fn accessor(&mut self, a: Value) -> usize {
+    pub(super) fn accessor(&mut self, a: Value) -> usize {
         self.accessors.push(a);
         self.accessors.len() - 1
     }
 
-    fn vec3s(&mut self, values: &[Vec3], target: Option<u32>) -> usize {
+    pub(super) fn vec3s(&mut self, values: &[Vec3], target: Option<u32>) -> usize {
         let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_array()).flat_map(f32::to_le_bytes).collect();
         let view = self.view(&bytes, target);
         let (lo, hi) = min_max(values.iter().copied());
@@ -138,7 +138,7 @@ impl Bin {
         self.accessor(json!({ "bufferView": view, "componentType": FLOAT, "count": values.len(), "type": "VEC2" }))
     }
 
-    fn scalars(&mut self, values: &[f32], with_bounds: bool) -> usize {
+    pub(super) fn scalars(&mut self, values: &[f32], with_bounds: bool) -> usize {
         let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
         let view = self.view(&bytes, None);
         let mut a = json!({ "bufferView": view, "componentType": FLOAT, "count": values.len(), "type": "SCALAR" });
@@ -151,7 +151,7 @@ impl Bin {
         self.accessor(a)
     }
 
-    fn indices(&mut self, values: &[u32]) -> usize {
+    pub(super) fn indices(&mut self, values: &[u32]) -> usize {
         let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
         let view = self.view(&bytes, Some(ELEMENT_ARRAY_BUFFER));
         self.accessor(
@@ -160,7 +160,7 @@ impl Bin {
     }
 
     /// A morph target as a sparse accessor over `count` zero vectors.
-    fn sparse_delta(&mut self, count: usize, moved: &[(u32, Vec3)]) -> usize {
+    pub(super) fn sparse_delta(&mut self, count: usize, moved: &[(u32, Vec3)]) -> usize {
         let (mut lo, mut hi) = min_max(moved.iter().map(|m| m.1));
         if moved.len() < count {
             lo = lo.min(Vec3::ZERO);
@@ -185,7 +185,7 @@ impl Bin {
     }
 }
 
-fn min_max(values: impl Iterator<Item = Vec3>) -> (Vec3, Vec3) {
+pub(super) fn min_max(values: impl Iterator<Item = Vec3>) -> (Vec3, Vec3) {
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     for v in values {
@@ -464,11 +464,11 @@ pub fn write_glb(
 }
 
 /// Triangle list indices with every triangle's winding reversed (corners 1 and 2 swapped).
-fn reversed_winding(indices: &[u32]) -> Vec<u32> {
+pub(super) fn reversed_winding(indices: &[u32]) -> Vec<u32> {
     indices.chunks_exact(3).flat_map(|t| if let [a, b, c] = t { [*a, *c, *b] } else { [0; 3] }).collect()
 }
 
-fn finite(v: Vec3) -> Vec3 {
+pub(super) fn finite(v: Vec3) -> Vec3 {
     if v.is_finite() {
         v
     } else {
@@ -479,7 +479,7 @@ fn finite(v: Vec3) -> Vec3 {
 /// VRML Material to glTF metallic-roughness: base colour = diffuse (alpha = 1 -
 /// transparency), not metallic, roughness from shininess (`1 - shininess`, so VRML's
 /// default 0.2 is a matte 0.8), emissive as is.
-fn material_json(m: &crate::face::Material, solid: bool, name: &str, texture: Option<usize>) -> Value {
+pub(super) fn material_json(m: &crate::face::Material, solid: bool, name: &str, texture: Option<usize>) -> Value {
     let unit = |v: f32| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 };
     let d = m.diffuse;
     let alpha = 1.0 - unit(m.transparency);

@@ -2,7 +2,9 @@
 //! VRML97 with CoordinateInterpolators ([`vrml_anim`]).
 
 pub mod gltf;
+pub mod gltf_skin;
 pub mod vrml_anim;
+pub mod vrml_body;
 
 use glam::Vec3;
 
@@ -32,6 +34,9 @@ pub enum ExportError {
         /// Size it would have.
         bytes: u64,
     },
+    /// The H-Anim body could not be written.
+    #[error(transparent)]
+    Body(#[from] crate::body::BodyError),
     /// The output name says no format we export.
     #[error("{0}: unknown export format: use .glb or .wrl")]
     UnknownFormat(std::path::PathBuf),

@@ -75,7 +75,7 @@ fn arr(v: Vec3) -> [f32; 3] {
     }
 }
 
-fn material_node(m: &Material) -> Node {
+pub(super) fn material_node(m: &Material) -> Node {
     Node::new("Material")
         .with("diffuseColor", FieldValue::SFColor(arr(m.diffuse)))
         .with("specularColor", FieldValue::SFColor(arr(m.specular)))

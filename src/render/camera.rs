@@ -110,6 +110,46 @@ impl Camera {
     }
 }
 
+/// What the automatic camera frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Framing {
+    /// The face (FDP feature points), as for face-only streams.
+    #[default]
+    Face,
+    /// The whole body: the bounds of the given poses.
+    Body,
+}
+
+impl std::str::FromStr for Framing {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Framing, String> {
+        match s {
+            "face" => Ok(Framing::Face),
+            "body" => Ok(Framing::Body),
+            _ => Err(format!("unknown framing {s:?}: expected face or body")),
+        }
+    }
+}
+
+impl Camera {
+    /// The automatic camera framing the whole body over `poses` (the union of their bounds,
+    /// so a body that moves stays in the picture).
+    pub fn frame_body(poses: &[&Pose], view: View, aspect: f32) -> Camera {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for (a, b) in poses.iter().filter_map(|p| super::pose_bounds(p)) {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        let scene = if lo.x <= hi.x { (lo, hi) } else { (Vec3::splat(-1.0), Vec3::splat(1.0)) };
+        let toward_eye = match view {
+            View::Front => Vec3::Z,
+            View::ThreeQuarter => Quat::from_rotation_y(THREE_QUARTER_DEG.to_radians()) * Vec3::Z,
+        };
+        Camera::framing(scene.0, scene.1, toward_eye, Vec3::Y, aspect, scene)
+    }
+}
+
 /// Bounds of the FDP feature points, when at least [`MIN_FRAMING_POINTS`] are present and
 /// they span both width and height.
 pub fn face_bounds(avatar: &Avatar) -> Option<(Vec3, Vec3)> {
@@ -169,5 +209,20 @@ mod tests {
         assert!(cam2.eye.x > 0.5, "three-quarter camera sits to the face's left: {}", cam2.eye);
         assert_eq!("three-quarter".parse::<View>(), Ok(View::ThreeQuarter));
         assert!("side".parse::<View>().is_err());
+    }
+
+    #[test]
+    fn body_framing_holds_every_pose() {
+        let avatar = synthetic::avatar(&synthetic::Options::default());
+        let pose = neutral_pose(&avatar);
+        let mut moved = pose.clone();
+        moved.meshes.iter_mut().flat_map(|m| m.positions.iter_mut()).for_each(|p| *p += Vec3::new(3.0, 0.0, 0.0));
+        let cam = Camera::frame_body(&[&pose, &moved], View::Front, 1.0);
+        for p in pose.meshes.iter().chain(&moved.meshes).flat_map(|m| m.positions.iter()) {
+            let q = project(&cam, 1.0, *p);
+            assert!(q.x.abs() <= 1.0 && q.y.abs() <= 1.0, "{p} at {q}");
+        }
+        assert_eq!("body".parse::<Framing>(), Ok(Framing::Body));
+        assert!("feet".parse::<Framing>().is_err());
     }
 }

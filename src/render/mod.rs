@@ -9,6 +9,7 @@ pub mod camera;
 pub mod font;
 pub mod output;
 pub mod play;
+pub mod play_body;
 pub mod raster;
 pub mod synthetic;
 pub mod texture;

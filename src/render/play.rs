@@ -34,6 +34,9 @@ pub enum PlayError {
     /// Nothing to play.
     #[error("sequence {0:?} has no frames")]
     Empty(String),
+    /// The body or the BAP sequence.
+    #[error(transparent)]
+    Body(#[from] crate::body::BodyError),
 }
 
 /// How to play.
@@ -72,7 +75,8 @@ pub struct PlaySummary {
     pub fps: f64,
 }
 
-fn renderer(avatar: &Avatar, opts: &PlayOptions) -> Result<Renderer, RenderError> {
+/// A renderer for `opts` with its textures.
+pub(crate) fn renderer(avatar: &Avatar, opts: &PlayOptions) -> Result<Renderer, RenderError> {
     let mut r = Renderer::new(avatar, opts.render.clone())?;
     for (g, t) in opts.textures.iter().enumerate() {
         if let Some(t) = t {

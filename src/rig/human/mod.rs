@@ -15,9 +15,12 @@
 
 pub mod assemble;
 pub mod faps;
+pub mod hanim;
+pub mod hanim_walk;
 pub mod obj;
 pub mod points;
 pub mod settings;
+pub mod skeleton;
 pub mod tables;
 pub mod target;
 
@@ -74,6 +77,8 @@ pub struct Human {
     pub sources: Vec<Vec<Option<u32>>>,
     /// Nominal values of the unit FAPs.
     pub nominals: Vec<Nominals>,
+    /// The H-Anim skeleton and skin weights ([`skeleton::build_body`]).
+    pub body: crate::body::Body,
 }
 
 impl Human {
@@ -187,7 +192,10 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     avatar.tables = tables;
     avatar.fapu = Some(fapu);
     quantise(&mut avatar);
-    Ok(Human { avatar, sources: asm.sources.clone(), nominals })
+    let body = skeleton::build_body(dir, &mesh, &asm)?;
+    let human = Human { avatar, sources: asm.sources.clone(), nominals, body };
+    human_scene(&human)?;
+    Ok(human)
 }
 
 /// A position rounded to the micrometre.
@@ -260,7 +268,21 @@ fn empty_table(fap_id: u8) -> FaceDefTable {
     FaceDefTable { fap_id, high_level_select: 1, meshes: Vec::new(), transforms: Vec::new() }
 }
 
-/// The VRML text of the sample (the notice after the header line).
+/// The VRML text of the sample (the notice after the header line): the face scene with the
+/// H-Anim PROTOs before it and the Humanoid after it (its skin USEs the face's Shapes).
+/// [`build_human`] has checked that the Humanoid can be written ([`human_scene`]); were it not,
+/// the face alone would be written.
 pub fn human_text(human: &Human) -> String {
-    crate::rig::io::avatar_text(&human.avatar, Some(HUMAN_NOTICE))
+    let scene = human_scene(human).unwrap_or_else(|_| crate::face::write::avatar_to_scene(&human.avatar));
+    let text = crate::vrml::write(&scene);
+    match text.split_once('\n') {
+        Some((header, rest)) => format!("{header}\n{HUMAN_NOTICE}{rest}"),
+        None => text,
+    }
+}
+
+/// The scene of the sample: face nodes and the H-Anim Humanoid.
+pub fn human_scene(human: &Human) -> Result<crate::vrml::Scene, HumanError> {
+    let scene = crate::face::write::avatar_to_scene(&human.avatar);
+    crate::body::write::with_humanoid(scene, &human.body).map_err(|e| HumanError::Build(format!("H-Anim body: {e}")))
 }

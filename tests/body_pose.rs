@@ -1,0 +1,180 @@
+//! Body animation checked against the standard on the sample human (`samples/human.wrl`):
+//! a BAP of pi/2 rad turns its joint's rigid part by 90 degrees about the axis the standard
+//! gives it (`bap-semantics.md` §3, written out here, not taken from the code's table),
+//! measured on the skinned vertices; a BAP left at 0 leaves its joint alone; the held body
+//! streams of `tests/vectors/fba/bap/` play on the human.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use fba::animate::{BodyEngine, FapState, Options};
+use fba::body::{body_from_scene, Body, Conventions};
+use fba::face::{Avatar, Pose};
+use glam::{Quat, Vec3};
+
+const FILE: &str = "samples/human.wrl";
+/// pi/2 in BAP units (1e-5 rad).
+const QUARTER: i32 = 157_080;
+
+fn human() -> &'static (Avatar, Body) {
+    static H: OnceLock<(Avatar, Body)> = OnceLock::new();
+    H.get_or_init(|| {
+        let bytes = std::fs::read(FILE).unwrap();
+        let scene = fba::vrml::parse(&bytes, FILE).unwrap();
+        let avatar = fba::face::load::avatar_from_scene(&scene).unwrap();
+        let body = body_from_scene(&scene).unwrap().expect("the human has a Humanoid");
+        (avatar, body)
+    })
+}
+
+fn pose(baps: &[(u16, i32)]) -> Pose {
+    let (avatar, body) = human();
+    let mut engine = BodyEngine::new(avatar, body.clone(), Conventions::default(), Options::default()).unwrap();
+    let mut v = vec![0; 296];
+    for &(n, x) in baps {
+        v[usize::from(n) - 1] = x;
+    }
+    engine.update(&FapState::default(), &v).clone()
+}
+
+/// (instance, vertex) of the skin vertices that `joint` drives alone (weight 1).
+fn rigid(joint: &str) -> Vec<(usize, usize)> {
+    let (avatar, body) = human();
+    let j = body.joint(joint).unwrap();
+    // Concatenated skin index -> (geometry, vertex).
+    let mut starts = Vec::new();
+    let mut total = 0u32;
+    for name in &body.skin {
+        let g = avatar.geometries.iter().position(|g| &g.name == name).unwrap();
+        starts.push((g, total));
+        total += avatar.geometries[g].positions.len() as u32;
+    }
+    let mut count = std::collections::HashMap::new();
+    for jt in &body.joints {
+        for &i in &jt.skin_coord_index {
+            *count.entry(i).or_insert(0) += 1;
+        }
+    }
+    let jt = &body.joints[j];
+    let mut out = Vec::new();
+    for (&i, &w) in jt.skin_coord_index.iter().zip(&jt.skin_coord_weight) {
+        if w < 0.9999 || count[&i] != 1 {
+            continue;
+        }
+        let &(g, first) = starts.iter().rev().find(|(_, f)| *f <= i).unwrap();
+        let inst = avatar.instances.iter().position(|x| x.geometry == g).unwrap();
+        out.push((inst, (i - first) as usize));
+    }
+    assert!(out.len() >= 3, "{joint}: only {} rigid vertices", out.len());
+    out
+}
+
+/// BAP `bap` at pi/2 turns the rigid vertices of `joint` by 90 degrees about `axis`
+/// (right-hand rule) around the joint centre.
+fn quarter_turn(bap: u16, joint: &str, axis: Vec3) {
+    let (_, body) = human();
+    let c = body.joints[body.joint(joint).unwrap()].center;
+    let rest = pose(&[]);
+    let moved = pose(&[(bap, QUARTER)]);
+    let want = Quat::from_axis_angle(axis, std::f32::consts::FRAC_PI_2);
+    let mut worst: f32 = 0.0;
+    let mut angle_sum = 0.0;
+    let vs = rigid(joint);
+    for &(i, v) in &vs {
+        let a = rest.meshes[i].positions[v] - c;
+        let b = moved.meshes[i].positions[v] - c;
+        worst = worst.max((want * a - b).length());
+        // The angle about the axis, from the projections on the plane normal to it.
+        let (pa, pb) = (a - axis * a.dot(axis), b - axis * b.dot(axis));
+        angle_sum += f64::from(pa.cross(pb).dot(axis).atan2(pa.dot(pb)).to_degrees());
+    }
+    let mean = angle_sum / vs.len() as f64;
+    assert!(worst < 1e-4, "BAP {bap} on {joint}: a vertex is {worst} m off the quarter turn");
+    assert!((mean - 90.0).abs() < 0.01, "BAP {bap} on {joint}: turned {mean} degrees about {axis}");
+}
+
+#[test]
+fn shoulder_flexion_turns_the_upper_arm_a_quarter_about_minus_x() {
+    quarter_turn(32, "l_shoulder", -Vec3::X);
+    quarter_turn(33, "r_shoulder", -Vec3::X);
+}
+
+#[test]
+fn shoulder_abduct_turns_about_z() {
+    quarter_turn(34, "l_shoulder", Vec3::Z);
+}
+
+#[test]
+fn elbow_flexion_turns_the_forearm_about_minus_x() {
+    quarter_turn(38, "l_elbow", -Vec3::X);
+}
+
+#[test]
+fn knee_and_hip_flexion_turn_about_minus_x() {
+    quarter_turn(10, "l_knee", -Vec3::X);
+    quarter_turn(5, "r_hip", -Vec3::X);
+}
+
+#[test]
+fn spine_and_neck_tilt_about_minus_x_and_torsion_about_y() {
+    quarter_turn(110, "vl1", -Vec3::X);
+    quarter_turn(62, "vc4", -Vec3::X);
+    quarter_turn(49, "skullbase", Vec3::Y);
+}
+
+#[test]
+fn body_turn_is_about_plus_y() {
+    quarter_turn(184, "HumanoidRoot", Vec3::Y);
+}
+
+#[test]
+fn a_bap_left_at_zero_leaves_its_joint_alone() {
+    let rest = pose(&[]);
+    let arm = pose(&[(32, QUARTER)]);
+    // The other arm, the legs and the head do not move.
+    for joint in ["r_shoulder", "r_elbow", "l_knee", "r_knee", "skullbase"] {
+        for (i, v) in rigid(joint) {
+            assert_eq!(rest.meshes[i].positions[v], arm.meshes[i].positions[v], "{joint} moved");
+        }
+    }
+    // All BAPs at 0: the face pose as it is.
+    let (avatar, _) = human();
+    let mut face = fba::animate::Engine::new(avatar).unwrap();
+    let plain = face.update(&FapState::default()).clone();
+    for (a, b) in rest.meshes.iter().zip(&plain.meshes) {
+        assert_eq!(a.positions, b.positions);
+    }
+}
+
+#[test]
+fn the_held_body_streams_play_on_the_human() {
+    let (avatar, body) = human();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/fba/bap");
+    let mut played = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().and_then(|x| x.to_str()) != Some("fba") {
+            continue;
+        }
+        let out = fba::bitstream::decode(&std::fs::read(&p).unwrap(), &fba::bitstream::DecoderOptions::default());
+        assert!(out.error.is_none(), "{}: {:?}", p.display(), out.error);
+        assert!(!out.body.frames.is_empty(), "{}", p.display());
+        let mut engine = BodyEngine::new(avatar, body.clone(), Conventions::default(), Options::default()).unwrap();
+        let track = fba::body::BapTrack::new(&out.body).unwrap();
+        let (_, skin) = body.joints.iter().enumerate().find(|(_, j)| j.name == "l_elbow").unwrap();
+        let _ = skin;
+        let mut values = Vec::new();
+        let mut moved_any = false;
+        let rest = pose(&[]);
+        for &t in track.times() {
+            track.sample(t, true, &mut values);
+            let p = engine.update(&FapState::default(), &values);
+            assert!(p.meshes.iter().flat_map(|m| &m.positions).all(|v| v.is_finite()), "{}", p.meshes.len());
+            moved_any |= p.meshes[0].positions != rest.meshes[0].positions;
+        }
+        assert!(moved_any, "{}: the body never moved", p.display());
+        played += 1;
+    }
+    assert_eq!(played, 4, "the four body vectors");
+}
