@@ -73,6 +73,12 @@ fn rigid(joint: &str) -> Vec<(usize, usize)> {
 /// BAP `bap` at pi/2 turns the rigid vertices of `joint` by 90 degrees about `axis`
 /// (right-hand rule) around the joint centre.
 fn quarter_turn(bap: u16, joint: &str, axis: Vec3) {
+    quarter_turn_of(bap, joint, joint, axis);
+}
+
+/// The same, measured on the rigid vertices of `part`, a joint at or below `joint` that the
+/// BAP carries along rigidly (the spine's skin is blended, so its own vertices are not rigid).
+fn quarter_turn_of(bap: u16, joint: &str, part: &str, axis: Vec3) {
     let (_, body) = human();
     let c = body.joints[body.joint(joint).unwrap()].center;
     let rest = pose(&[]);
@@ -80,7 +86,7 @@ fn quarter_turn(bap: u16, joint: &str, axis: Vec3) {
     let want = Quat::from_axis_angle(axis, std::f32::consts::FRAC_PI_2);
     let mut worst: f32 = 0.0;
     let mut angle_sum = 0.0;
-    let vs = rigid(joint);
+    let vs = rigid(part);
     for &(i, v) in &vs {
         let a = rest.meshes[i].positions[v] - c;
         let b = moved.meshes[i].positions[v] - c;
@@ -118,14 +124,16 @@ fn knee_and_hip_flexion_turn_about_minus_x() {
 
 #[test]
 fn spine_and_neck_tilt_about_minus_x_and_torsion_about_y() {
-    quarter_turn(110, "vl1", -Vec3::X);
-    quarter_turn(62, "vc4", -Vec3::X);
+    quarter_turn_of(110, "vl1", "skullbase", -Vec3::X);
+    quarter_turn_of(89, "vt6", "l_elbow", -Vec3::X);
+    quarter_turn_of(62, "vc4", "skullbase", -Vec3::X);
     quarter_turn(49, "skullbase", Vec3::Y);
 }
 
 #[test]
 fn body_turn_is_about_plus_y() {
-    quarter_turn(184, "HumanoidRoot", Vec3::Y);
+    quarter_turn_of(184, "HumanoidRoot", "l_knee", Vec3::Y);
+    quarter_turn_of(184, "HumanoidRoot", "skullbase", Vec3::Y);
 }
 
 #[test]
@@ -162,8 +170,6 @@ fn the_held_body_streams_play_on_the_human() {
         assert!(!out.body.frames.is_empty(), "{}", p.display());
         let mut engine = BodyEngine::new(avatar, body.clone(), Conventions::default(), Options::default()).unwrap();
         let track = fba::body::BapTrack::new(&out.body).unwrap();
-        let (_, skin) = body.joints.iter().enumerate().find(|(_, j)| j.name == "l_elbow").unwrap();
-        let _ = skin;
         let mut values = Vec::new();
         let mut moved_any = false;
         let rest = pose(&[]);
