@@ -15,6 +15,9 @@ use super::{AnimateError, Engine, FapState, Options};
 use crate::body::{BapMap, Body, Conventions, SkeletonPose};
 use crate::face::{Avatar, Pose, PosedMesh};
 
+/// The (joint, weight) pairs of one vertex while binding.
+type Influences = Vec<(u16, f32)>;
+
 /// Per mesh instance: the joints and weights of each vertex (compressed rows).
 #[derive(Clone, Debug, Default, PartialEq)]
 struct InstanceSkin {
@@ -57,7 +60,7 @@ impl SkinBinding {
             total = total.saturating_add(n);
         }
         // Per geometry, per vertex: (joint, weight).
-        let mut per_geom: Vec<Option<Vec<Vec<(u16, f32)>>>> = vec![None; avatar.geometries.len()];
+        let mut per_geom: Vec<Option<Vec<Influences>>> = vec![None; avatar.geometries.len()];
         for &(g, _, n) in &parts {
             if let Some(slot) = per_geom.get_mut(g) {
                 *slot = Some(vec![Vec::new(); n as usize]);
