@@ -23,7 +23,7 @@ pub enum GenerateError {
         /// Case name.
         name: String,
         /// The encoder's error.
-        source: EncodeError,
+        source: Box<EncodeError>,
     },
     /// Writing failed.
     #[error(transparent)]
@@ -33,8 +33,11 @@ pub enum GenerateError {
     Json(#[from] serde_json::Error),
 }
 
+/// Files as (file name, bytes).
+pub type Files = Vec<(String, Vec<u8>)>;
+
 /// The files of one case: (file name, bytes), and its manifest entry.
-pub fn case_files(case: &Case) -> Result<(Vec<(String, Vec<u8>)>, ManifestEntry), GenerateError> {
+pub fn case_files(case: &Case) -> Result<(Files, ManifestEntry), GenerateError> {
     let enc = (if case.controls.is_empty() {
         encode_fba(case.face.as_ref(), case.body.as_ref(), &case.settings)
     } else {
@@ -45,7 +48,7 @@ pub fn case_files(case: &Case) -> Result<(Vec<(String, Vec<u8>)>, ManifestEntry)
             &case.controls,
         )
     })
-    .map_err(|source| GenerateError::Encode { name: case.name.clone(), source })?;
+    .map_err(|e| GenerateError::Encode { name: case.name.clone(), source: Box::new(e) })?;
     let mut files = vec![(format!("{}.fba", case.name), enc.bytes.clone())];
     if let Some(face) = &case.face {
         let mut rec = enc.reconstruction.clone();
