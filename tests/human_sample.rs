@@ -68,7 +68,7 @@ fn rebuilding_gives_the_committed_file() {
 fn committed_file_has_the_meshes_points_and_tables() {
     let a = loaded();
     let names: Vec<&str> = a.geometries.iter().map(|g| g.name.as_str()).collect();
-    for want in ["skin", "lips", "eyelids", "l_eye", "l_iris", "l_pupil", "r_eye", "r_iris", "r_pupil"] {
+    for want in ["skin", "lips", "eyelids", "brows", "l_eye", "l_iris", "l_pupil", "r_eye", "r_iris", "r_pupil"] {
         assert!(names.contains(&want), "{want} missing from {names:?}");
     }
     for want in ["upper_teeth", "lower_teeth", "tongue", "upper_lashes", "lower_lashes"] {
@@ -169,6 +169,43 @@ fn the_loaded_file_animates() {
     let gap_rest = rest.meshes[ti].positions[top].y - rest.meshes[bi].positions[bottom].y;
     let gap = blink.meshes[ti].positions[top].y - blink.meshes[bi].positions[bottom].y;
     assert!(gap_rest > 0.008 && gap < 0.0005, "lid gap {gap_rest} m open, {gap} m blinking");
+}
+
+#[test]
+fn the_brows_are_their_own_mesh_and_the_brow_faps_move_them() {
+    let a = loaded();
+    let g = geometry(a, "brows");
+    let brows = &a.geometries[g];
+    // Two bands (one per side) above the eyes, below the forehead.
+    let (l, r) = (point(a, (4, 1)), point(a, (4, 2)));
+    let upper_lid = point(a, (3, 1)).y;
+    assert!(brows.positions.len() > 40, "{} brow vertices", brows.positions.len());
+    assert!(brows.positions.iter().any(|p| p.x > l.x) && brows.positions.iter().any(|p| p.x < r.x));
+    assert!(brows.positions.iter().all(|p| p.y > upper_lid && p.y < l.y + 0.015), "the brows sit over the eyes");
+    let inst = a.instances.iter().position(|i| i.geometry == g).unwrap();
+    let rest = pose(a, &[]);
+    for (fap_id, x_sign) in [(31u8, 1.0f32), (32, -1.0), (35, 1.0), (36, -1.0)] {
+        let t = a.tables.iter().find(|t| t.fap_id == fap_id).unwrap();
+        assert!(t.meshes.iter().any(|m| m.geometry == g), "FAP {fap_id}'s table has no brow vertex");
+        let v = f64::from(human().nominal(fap_id).unwrap().positive.unwrap());
+        let posed = pose(a, &[(fap_id, v)]);
+        let rise = brows
+            .positions
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.x * x_sign > 0.0)
+            .map(|(k, _)| posed.meshes[inst].positions[k].y - rest.meshes[inst].positions[k].y)
+            .fold(0.0f32, f32::max);
+        assert!(rise > 0.002, "FAP {fap_id} at {v} raises its brow by {rise} m");
+        let other = brows
+            .positions
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.x * x_sign < -0.01)
+            .map(|(k, _)| (posed.meshes[inst].positions[k] - rest.meshes[inst].positions[k]).length())
+            .fold(0.0f32, f32::max);
+        assert!(other < 1e-4, "FAP {fap_id} moves the other brow {other} m");
+    }
 }
 
 #[test]

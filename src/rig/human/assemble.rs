@@ -24,6 +24,8 @@ pub struct SkinMasks {
     pub eyelids: Mask,
     /// Inside of the mouth.
     pub mouth: Mask,
+    /// The brow faces (indices into the base mesh's faces, [`super::brows`]), after the eyelids.
+    pub brows: std::collections::BTreeSet<usize>,
 }
 
 /// A generated eyeball.
@@ -150,6 +152,11 @@ fn group_faces(mesh: &BaseMesh, name: &str) -> Result<Vec<usize>, HumanError> {
     Ok(mesh.faces.iter().enumerate().filter(|(_, f)| f.group == g).map(|(k, _)| k).collect())
 }
 
+/// The skin faces (group `body`).
+pub fn body_faces(mesh: &BaseMesh) -> Result<Vec<usize>, HumanError> {
+    group_faces(mesh, "body")
+}
+
 /// Assemble every mesh of the sample.
 pub fn assemble(mesh: &BaseMesh, masks: &SkinMasks, eye: &EyeSettings) -> Result<Assembly, HumanError> {
     let mut geometries = Vec::new();
@@ -160,14 +167,15 @@ pub fn assemble(mesh: &BaseMesh, masks: &SkinMasks, eye: &EyeSettings) -> Result
         geometries.len() - 1
     };
 
-    // Skin, split by the masks (priority: lips, eyelids, mouth cavity).
-    let body = group_faces(mesh, "body")?;
-    let mut classes: [Vec<usize>; 4] = Default::default();
+    // Skin, split by the masks (priority: lips, eyelids, brows, mouth cavity).
+    let body = body_faces(mesh)?;
+    let mut classes: [Vec<usize>; 5] = Default::default();
     for &f in &body {
         let uv = mesh.faces.get(f).and_then(|face| uv_centre(mesh, face));
         let class = match uv {
             Some(uv) if masks.lips.contains(uv) => 1,
             Some(uv) if masks.eyelids.contains(uv) => 2,
+            _ if masks.brows.contains(&f) => 4,
             Some(uv) if masks.mouth.contains(uv) => 3,
             _ => 0,
         };
@@ -175,11 +183,12 @@ pub fn assemble(mesh: &BaseMesh, masks: &SkinMasks, eye: &EyeSettings) -> Result
             c.push(f);
         }
     }
-    let [skin, lips, lids, mouth] = classes;
+    let [skin, lips, lids, mouth, brows] = classes;
     push(from_faces(mesh, &skin, "skin", material(Vec3::new(0.86, 0.66, 0.55), 0.12, 0.12)));
     push(from_faces(mesh, &lips, "lips", material(Vec3::new(0.74, 0.42, 0.42), 0.25, 0.2)));
     push(from_faces(mesh, &lids, "eyelids", material(Vec3::new(0.80, 0.58, 0.50), 0.12, 0.1)));
     push(from_faces(mesh, &mouth, "mouth", material(Vec3::new(0.36, 0.10, 0.11), 0.1, 0.05)));
+    push(from_faces(mesh, &brows, "brows", material(Vec3::new(0.30, 0.21, 0.16), 0.08, 0.05)));
 
     let teeth = material(Vec3::new(0.95, 0.94, 0.88), 0.5, 0.4);
     push(from_faces(mesh, &group_faces(mesh, "helper-upper-teeth")?, "upper_teeth", teeth.clone()));

@@ -14,6 +14,7 @@
 //! Deterministic: rebuilding gives the same file byte for byte.
 
 pub mod assemble;
+pub mod brows;
 pub mod faps;
 pub mod obj;
 pub mod points;
@@ -87,10 +88,19 @@ impl Human {
 pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     let mesh = obj::read_base_obj(&dir.join("3dobjs/base.obj"))?;
     let tex = dir.join("textures");
+    let mut units = BTreeMap::new();
+    for name in faps::units_used().into_iter().chain(brows::BROW_UNITS) {
+        if units.contains_key(name) {
+            continue;
+        }
+        let t = target::read_target(&dir.join("faceunits").join(format!("{name}.target")), mesh.positions.len())?;
+        units.insert(name.to_string(), t);
+    }
     let masks = assemble::SkinMasks {
         lips: settings::read_mask(&tex.join("mpfb_lips.jpg"))?,
         eyelids: settings::read_mask(&tex.join("mpfb_eyelids.jpg"))?,
         mouth: settings::read_mask(&tex.join("mpfb_inside-mouth.jpg"))?,
+        brows: brows::brow_faces(&mesh, &units, &assemble::body_faces(&mesh)?)?,
     };
     let eye = settings::read_eye_settings(&tex.join("eye_settings.default.json"))?;
     let asm = assemble::assemble(&mesh, &masks, &eye)?;
@@ -99,11 +109,6 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     // Rounded like the vertices they sit on (see `quantise`), before the FAPU are measured.
     for p in points.positions.iter_mut().flatten() {
         *p = micro(*p);
-    }
-    let mut units = BTreeMap::new();
-    for name in faps::units_used() {
-        let t = target::read_target(&dir.join("faceunits").join(format!("{name}.target")), mesh.positions.len())?;
-        units.insert(name.to_string(), t);
     }
 
     // Transforms: HEAD at the head joint (7.1), the eyes at their joints.

@@ -336,7 +336,7 @@ impl Ctx<'_> {
                     None => None,
                 };
                 let names: &[&str] = match part {
-                    Part::Skin => &["skin", "lips", "eyelids", "mouth"],
+                    Part::Skin => &["skin", "lips", "eyelids", "mouth", "brows"],
                     Part::Tongue => &["tongue"],
                 };
                 let mut out = Vec::new();
