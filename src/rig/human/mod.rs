@@ -184,8 +184,12 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
             vertices: m.coord_index.len(),
             regions: BTreeMap::new(),
         };
+        // Each unit FAP at most its nominal value (the whole face unit): beyond it the engine
+        // extrapolates the unit, and a unit that moves its feature point little (mouthPucker
+        // for 16/17) would swell the lips many times over.
+        let combo: Vec<(u8, i32)> = combo.iter().map(|&(f, v)| (f, clamp_to_nominal(&nominals, f, v))).collect();
         let (table, _) =
-            crate::rig::highlevel::build(fap_id, select, name, combo, &low, &fapu, &asm.geometries, report);
+            crate::rig::highlevel::build(fap_id, select, name, &combo, &low, &fapu, &asm.geometries, report);
         tables.extend(table.map(collapse_linear));
     }
     avatar.geometries = asm.geometries.clone();
@@ -193,6 +197,15 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     avatar.fapu = Some(fapu);
     quantise(&mut avatar);
     Ok(Human { avatar, sources: asm.sources.clone(), nominals })
+}
+
+/// `v` limited to unit FAP `f`'s nominal range [-Vn, Vp] (a side without units: unchanged).
+fn clamp_to_nominal(nominals: &[Nominals], f: u8, v: i32) -> i32 {
+    match nominals.iter().find(|n| n.fap == f) {
+        Some(n) if v > 0 => n.positive.map_or(v, |p| v.min(p)),
+        Some(n) if v < 0 => n.negative.map_or(v, |m| v.max(-m)),
+        _ => v,
+    }
 }
 
 /// A position rounded to the micrometre.
