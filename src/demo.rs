@@ -3,8 +3,9 @@
 //! photo (`samples/photos/astronaut.png`) --estimate--> one FAP frame (the expression)
 //! --blend--> neutral -> expression -> neutral animation (the seed's intermediate
 //! expressions) --encode--> `.fba` --decode--> FAPs (checked against the encoder's
-//! reconstruction, bit for bit) --animate + render--> GIF and PNG frames on the sample
-//! avatar (`samples/avatar.wrl`) --export--> glTF binary and VRML97 animation.
+//! reconstruction, bit for bit) --animate + render--> GIF and PNG frames on the sample human
+//! (`samples/human.wrl`), and a GIF on the second sample, the mask (`samples/avatar.wrl`)
+//! --export--> glTF binary and VRML97 animation (the human).
 //!
 //! Every step reports what it wrote and how long it took; the CLI prints the report.
 
@@ -28,7 +29,7 @@ use crate::render::play::{play, timed_poses, PlayOptions, Progress};
 /// Where the demo reads its inputs and writes its outputs.
 #[derive(Clone, Debug)]
 pub struct DemoOptions {
-    /// Folder with `photos/astronaut.png` and `avatar.wrl`.
+    /// Folder with `photos/astronaut.png`, `human.wrl` and `avatar.wrl`.
     pub samples: PathBuf,
     /// Output folder (created if missing).
     pub out_dir: PathBuf,
@@ -134,8 +135,9 @@ pub enum DemoError {
 /// Run the demo. `progress` is called with (done, total) while frames are rendered.
 pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, DemoError> {
     let photo = opts.samples.join("photos").join("astronaut.png");
+    let human_path = opts.samples.join("human.wrl");
     let avatar_path = opts.samples.join("avatar.wrl");
-    for p in [&photo, &avatar_path] {
+    for p in [&photo, &human_path, &avatar_path] {
         if !p.is_file() {
             return Err(DemoError::MissingSample(p.clone()));
         }
@@ -151,10 +153,10 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     let (located, loc, img) = locate_file(&estimator, &photo)?;
     let overlay = crate::estimate::overlay::draw(&img, &loc);
     crate::estimate::overlay::write_png(&overlay, &out("astronaut_overlay.png"))?;
-    // The sample avatar moves the same vertices for the inner- and outer-lip FAPs (its tables
-    // for 6 and 53 share 117 vertices at full weight), so it gets the outer contour only; sent
-    // both, it adds them and doubles every lip motion.
-    let fap_opts = FapOptions { lips: LipContours::Outer, ..FapOptions::default() };
+    // Both lip contours: the human's inner-lip tables (4-13) and their outer twins (51-60)
+    // carry half of each face unit (docs/human.md). The mask moves the same vertices at full
+    // weight for both, so it gets the outer contour only (step 4).
+    let fap_opts = FapOptions { lips: LipContours::Both, ..FapOptions::default() };
     let seq_opts = SequenceOptions {
         name: "astronaut".into(),
         frame_rate: opts.fps,
@@ -182,13 +184,19 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
         t,
     ));
 
-    // 2. Intermediate expressions: neutral -> expression -> neutral.
+    // 2. Intermediate expressions: neutral -> expression -> neutral, each FAP within the
+    // human's tables (beyond their outer borders the engine extrapolates the face units).
     let t = Instant::now();
+    let avatar = Avatar::load(&human_path)?;
+    let (expression, limited) = clamp_to_tables(&expression, &avatar);
     let animation = expression_animation(&expression, opts);
     write_fap_file(out("expression.fap"), &animation)?;
     report.steps.push(step(
         "interpolate intermediate expressions (neutral -> expression -> neutral)",
-        vec![format!("{} frames at {} fps", animation.frames.len(), opts.fps)],
+        vec![
+            format!("{} frames at {} fps", animation.frames.len(), opts.fps),
+            format!("{limited} FAPs limited to the range of samples/human.wrl's tables"),
+        ],
         &[out("expression.fap")],
         t,
     ));
@@ -233,9 +241,8 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
         t,
     ));
 
-    // 4. Play on the sample avatar.
+    // 4. Play on the sample human, then on the mask.
     let t = Instant::now();
-    let avatar = Avatar::load(&avatar_path)?;
     let mut play_opts = PlayOptions::default();
     play_opts.render.width = opts.width;
     play_opts.render.height = opts.height;
@@ -246,9 +253,20 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     let frames_dir = out("frames/");
     play(&avatar, &decoded_seq, &OutputKind::from_path(&frames_dir)?, &play_opts, &mut |_, _| {})?;
     report.steps.push(step(
-        "play on samples/avatar.wrl (software renderer)",
+        "play on samples/human.wrl (software renderer)",
         vec![format!("{}x{} pixels, {} frames", opts.width, opts.height, decoded_seq.frames.len())],
         &[out("expression.gif"), out("expression_peak.png"), frames_dir],
+        t,
+    ));
+    let t = Instant::now();
+    let mask = Avatar::load(&avatar_path)?;
+    let outer = outer_lips_only(&decoded_seq);
+    play(&mask, &outer, &OutputKind::from_path(&out("mask_expression.gif"))?, &play_opts, &mut |_, _| {})?;
+    play(&mask, &outer, &OutputKind::from_path(&out("mask_expression_peak.png"))?, &peak, &mut |_, _| {})?;
+    report.steps.push(step(
+        "play on the second sample, the mask samples/avatar.wrl (outer lip contour only)",
+        vec![format!("{}x{} pixels, {} frames", opts.width, opts.height, outer.frames.len())],
+        &[out("mask_expression.gif"), out("mask_expression_peak.png")],
         t,
     ));
 
@@ -285,6 +303,40 @@ pub fn expression_animation(expression: &FapFrame, opts: &DemoOptions) -> FapSeq
         seq.frames.push(f);
     }
     seq
+}
+
+/// `frame` with each FAP that has a mesh table on `avatar` limited to that table's outer
+/// interval borders; also how many values changed.
+pub fn clamp_to_tables(frame: &FapFrame, avatar: &Avatar) -> (FapFrame, usize) {
+    let mut out = frame.clone();
+    let mut changed = 0;
+    for n in frame.masked() {
+        let borders = avatar.tables.iter().filter(|t| t.fap_id == n).flat_map(|t| t.meshes.iter());
+        let (lo, hi) = borders
+            .filter_map(|m| Some((*m.interval_borders.first()?, *m.interval_borders.last()?)))
+            .fold((i32::MAX, i32::MIN), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)));
+        if let Some(v) = frame.get(n).filter(|_| lo <= hi) {
+            let c = v.clamp(lo, hi);
+            if c != v {
+                out.set(n, c);
+                changed += 1;
+            }
+        }
+    }
+    (out, changed)
+}
+
+/// The sequence without the inner-lip FAPs (4-13), for the mask (see step 1).
+pub fn outer_lips_only(seq: &FapSequence) -> FapSequence {
+    let mut out = seq.clone();
+    for f in &mut out.frames {
+        for n in 1..=crate::fap::NUM_FAPS as u8 {
+            if !LipContours::Outer.keeps(n) {
+                f.clear(n);
+            }
+        }
+    }
+    out
 }
 
 fn strongest_faps(frame: &FapFrame, count: usize) -> Vec<String> {

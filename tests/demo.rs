@@ -15,13 +15,13 @@ fn demo_runs_the_whole_pipeline() {
         fps: 25.0,
     };
     let report = run(&opts, &mut |_, _| {}).unwrap();
-    assert_eq!(report.steps.len(), 5);
+    assert_eq!(report.steps.len(), 6);
     for step in &report.steps {
         for f in &step.files {
             assert!(f.bytes > 0, "{} is empty", f.path.display());
         }
     }
-    for name in ["astronaut.fap", "expression.fba", "expression.gif", "expression.glb", "expression.wrl"] {
+    for name in ["astronaut.fap", "expression.fba", "expression.gif", "mask_expression.gif", "expression.glb", "expression.wrl"] {
         assert!(dir.path().join(name).is_file(), "{name} missing");
     }
     let dec = fba::bitstream::decode(&std::fs::read(dir.path().join("expression.fba")).unwrap(), &Default::default());
