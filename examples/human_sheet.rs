@@ -85,7 +85,12 @@ fn draw_label(img: &mut RgbImage, x: u32, y: u32, text: &str, scale: u32) {
 }
 
 /// Render one state in a view (camera framed on the neutral face, so cells compare).
-fn render(avatar: &Avatar, engine: &mut Engine, state: &FapState, view: View) -> Result<RgbImage, Box<dyn std::error::Error>> {
+fn render(
+    avatar: &Avatar,
+    engine: &mut Engine,
+    state: &FapState,
+    view: View,
+) -> Result<RgbImage, Box<dyn std::error::Error>> {
     let options = RenderOptions { width: CELL, height: CELL, view, ..RenderOptions::default() };
     let neutral = fba::render::neutral_pose(avatar);
     let camera = Camera::frame_face(avatar, &neutral, view, 1.0);

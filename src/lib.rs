@@ -14,6 +14,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod animate;
+pub mod autorig;
 pub mod bap;
 pub mod bitstream;
 pub mod cli;

@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use crate::autorig::{auto_rig, points_json};
+use crate::estimate::EstimatorOptions;
 use crate::rig::io::{load_head, write_outputs, SAMPLE_NOTICE};
 use crate::rig::{parse_points, rig};
 
@@ -12,9 +14,14 @@ use crate::rig::{parse_points, rig};
 pub struct RigArgs {
     /// Neutral head: .obj or .wrl (one or more meshes).
     pub head: PathBuf,
-    /// Feature points and mesh roles (JSON, see docs/rig.md).
+    /// Feature points and mesh roles (JSON, see docs/rig.md). Without it, they are located on
+    /// the mesh (front render + photo landmarks) and written to the report.
     #[arg(long)]
-    pub points: PathBuf,
+    pub points: Option<PathBuf>,
+    /// With --points: locate the points anyway and let the file correct them entry by entry
+    /// (its coordinates in the output's frame, as the report writes them).
+    #[arg(long, requires = "points")]
+    pub locate: bool,
     /// Output VRML97 avatar (written atomically).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -26,12 +33,58 @@ pub struct RigArgs {
 /// Run `fba rig`.
 pub fn run(args: &RigArgs) -> Result<(), Box<dyn std::error::Error>> {
     let geometries = load_head(&args.head)?;
-    let text = crate::io::read_file(&args.points)?;
-    let points =
-        parse_points(&String::from_utf8_lossy(&text)).map_err(|e| format!("{}: {e}", args.points.display()))?;
-    let out = rig(geometries, &points)?;
-    write_outputs(&out, &args.output, args.report.as_deref(), None)?;
-    summary(&out);
+    let points = match &args.points {
+        Some(path) => {
+            let text = crate::io::read_file(path)?;
+            Some(parse_points(&String::from_utf8_lossy(&text)).map_err(|e| format!("{}: {e}", path.display()))?)
+        }
+        None => None,
+    };
+    match points {
+        Some(points) if !args.locate => {
+            let out = rig(geometries, &points)?;
+            write_outputs(&out, &args.output, args.report.as_deref(), None)?;
+            summary(&out);
+        }
+        corrections => {
+            let auto = auto_rig(geometries, corrections.as_ref(), &EstimatorOptions::default())
+                .map_err(|e| format!("{}: {e}", args.head.display()))?;
+            let located = points_json(&auto.located);
+            write_auto_outputs(&auto.rig, &located, &args.output, args.report.as_deref())?;
+            for m in &auto.located.messages {
+                eprintln!("fba rig: {m}");
+            }
+            summary(&auto.rig);
+            if args.report.is_none() {
+                eprintln!("fba rig: the located points go to the report: add --report REPORT.json to see or fix them");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Write the avatar and the report with the located points under `located_points`.
+fn write_auto_outputs(
+    out: &crate::rig::RigOutput,
+    located: &serde_json::Value,
+    wrl: &std::path::Path,
+    report: Option<&std::path::Path>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let text = crate::rig::io::avatar_text(&out.avatar, None);
+    match report {
+        Some(r) => {
+            let mut value = serde_json::to_value(&out.report)?;
+            if let Some(map) = value.as_object_mut() {
+                map.insert("located_points".into(), located.clone());
+            }
+            let json = serde_json::to_string_pretty(&value)? + "\n";
+            let mut set = crate::io::OutputSet::new();
+            set.add(wrl, text.as_bytes())?;
+            set.add(r, json.as_bytes())?;
+            set.commit()?;
+        }
+        None => crate::io::write_atomic(wrl, text.as_bytes())?,
+    }
     Ok(())
 }
 
