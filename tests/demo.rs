@@ -21,7 +21,9 @@ fn demo_runs_the_whole_pipeline() {
             assert!(f.bytes > 0, "{} is empty", f.path.display());
         }
     }
-    for name in ["astronaut.fap", "expression.fba", "expression.gif", "mask_expression.gif", "expression.glb", "expression.wrl"] {
+    for name in
+        ["astronaut.fap", "expression.fba", "expression.gif", "mask_expression.gif", "expression.glb", "expression.wrl"]
+    {
         assert!(dir.path().join(name).is_file(), "{name} missing");
     }
     let dec = fba::bitstream::decode(&std::fs::read(dir.path().join("expression.fba")).unwrap(), &Default::default());

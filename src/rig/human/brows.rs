@@ -17,7 +17,8 @@ use super::target::Target;
 use super::HumanError;
 
 /// The face units that move the brows.
-pub const BROW_UNITS: [&str; 5] = ["browInnerUp", "browOuterUpLeft", "browOuterUpRight", "browDownLeft", "browDownRight"];
+pub const BROW_UNITS: [&str; 5] =
+    ["browInnerUp", "browOuterUpLeft", "browOuterUpRight", "browDownLeft", "browDownRight"];
 
 /// Half height of the band at the inner end and at the outer end (base-mesh units, dm).
 pub const HALF_HEIGHT: (f32, f32) = (0.055, 0.028);
