@@ -14,6 +14,7 @@
 //! Deterministic: rebuilding gives the same file byte for byte.
 
 pub mod assemble;
+pub mod brows;
 pub mod faps;
 pub mod hanim;
 pub mod hanim_walk;
@@ -92,10 +93,19 @@ impl Human {
 pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     let mesh = obj::read_base_obj(&dir.join("3dobjs/base.obj"))?;
     let tex = dir.join("textures");
+    let mut units = BTreeMap::new();
+    for name in faps::units_used().into_iter().chain(brows::BROW_UNITS) {
+        if units.contains_key(name) {
+            continue;
+        }
+        let t = target::read_target(&dir.join("faceunits").join(format!("{name}.target")), mesh.positions.len())?;
+        units.insert(name.to_string(), t);
+    }
     let masks = assemble::SkinMasks {
         lips: settings::read_mask(&tex.join("mpfb_lips.jpg"))?,
         eyelids: settings::read_mask(&tex.join("mpfb_eyelids.jpg"))?,
         mouth: settings::read_mask(&tex.join("mpfb_inside-mouth.jpg"))?,
+        brows: brows::brow_faces(&mesh, &units, &assemble::body_faces(&mesh)?)?,
     };
     let eye = settings::read_eye_settings(&tex.join("eye_settings.default.json"))?;
     let asm = assemble::assemble(&mesh, &masks, &eye)?;
@@ -104,11 +114,6 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     // Rounded like the vertices they sit on (see `quantise`), before the FAPU are measured.
     for p in points.positions.iter_mut().flatten() {
         *p = micro(*p);
-    }
-    let mut units = BTreeMap::new();
-    for name in faps::units_used() {
-        let t = target::read_target(&dir.join("faceunits").join(format!("{name}.target")), mesh.positions.len())?;
-        units.insert(name.to_string(), t);
     }
 
     // Transforms: HEAD at the head joint (7.1), the eyes at their joints.
@@ -184,8 +189,12 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
             vertices: m.coord_index.len(),
             regions: BTreeMap::new(),
         };
+        // Each unit FAP at most its nominal value (the whole face unit): beyond it the engine
+        // extrapolates the unit, and a unit that moves its feature point little (mouthPucker
+        // for 16/17) would swell the lips many times over.
+        let combo: Vec<(u8, i32)> = combo.iter().map(|&(f, v)| (f, clamp_to_nominal(&nominals, f, v))).collect();
         let (table, _) =
-            crate::rig::highlevel::build(fap_id, select, name, combo, &low, &fapu, &asm.geometries, report);
+            crate::rig::highlevel::build(fap_id, select, name, &combo, &low, &fapu, &asm.geometries, report);
         tables.extend(table.map(collapse_linear));
     }
     avatar.geometries = asm.geometries.clone();
@@ -196,6 +205,15 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     let human = Human { avatar, sources: asm.sources.clone(), nominals, body };
     human_scene(&human)?;
     Ok(human)
+}
+
+/// `v` limited to unit FAP `f`'s nominal range [-Vn, Vp] (a side without units: unchanged).
+fn clamp_to_nominal(nominals: &[Nominals], f: u8, v: i32) -> i32 {
+    match nominals.iter().find(|n| n.fap == f) {
+        Some(n) if v > 0 => n.positive.map_or(v, |p| v.min(p)),
+        Some(n) if v < 0 => n.negative.map_or(v, |m| v.max(-m)),
+        _ => v,
+    }
 }
 
 /// A position rounded to the micrometre.
