@@ -9,7 +9,7 @@
 use bitvec::prelude::*;
 
 /// Bits needed to reach the next byte boundary as the visage decoder counts them for its
-/// start-code peeks (§1.2, [VB] `nextbits_bytealigned`): from an aligned position the peek
+/// start-code peeks (§1.2, \[VB\] `nextbits_bytealigned`): from an aligned position the peek
 /// skips one whole byte.
 pub fn peek_position(pos: u64) -> u64 {
     (pos / 8 + 1) * 8

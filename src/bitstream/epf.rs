@@ -5,7 +5,7 @@
 //! Policies (spec quirk register):
 //! - Frames and masks follow the visage EPF front end (VQ-25): see [`EpfFile::fap_frames`].
 //! - Range values (`FIX`/`FIN`/`FPX`/`FPN`, `BIX`/…) are read as written, in units of QP at
-//!   quantiser 1 (the [VO] "Min/Max quantized values"), and signalled with code
+//!   quantiser 1 (the \[VO\] "Min/Max quantized values"), and signalled with code
 //!   `ceil(|v| / 60)` (§4.2). The decoder divides the code by the quantiser of the frame, so
 //!   the coded range and the signalled range always agree. This is the decoder-consistent
 //!   reading of VQ-18 / VQ-34 (visage divides by the quantiser current at parse time; the two

@@ -10,7 +10,7 @@
 //! - [`paramset`]: what FAPs 3..68 and BAPs share ([`paramset::ParamSet`]) and the coding
 //!   state of either set ([`paramset::ParamState`]);
 //! - [`state`]: the face part's state (FAPs 1 and 2 on top of its parameter set);
-//! - [`encode`] / [`decode`]: the two directions; [`dump`]: the syntax trace as text/JSON.
+//! - [`mod@encode`] / [`mod@decode`]: the two directions; [`dump`]: the syntax trace as text/JSON.
 //!
 //! ```
 //! use fba::bitstream::{decode, encode, DecoderOptions, EncoderSettings};

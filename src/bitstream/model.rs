@@ -132,7 +132,7 @@ const SPARSE_LIMIT: usize = 8;
 
 /// The fast model. It starts as the uniform table plus a short sorted list of the symbols
 /// coded so far with their extra counts (O(1) to create, O(k) per operation for k listed
-/// symbols); past [`SPARSE_LIMIT`] symbols, or at the first rescale, it switches to a Fenwick
+/// symbols); past `SPARSE_LIMIT` symbols, or at the first rescale, it switches to a Fenwick
 /// tree over the frequencies in ascending symbol order (O(log n) per operation).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct FenwickModel {

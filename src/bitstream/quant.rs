@@ -8,7 +8,7 @@ pub const MAX_RANGE_CODE: u8 = 31;
 /// Viseme/expression alphabet bound before any I frame with fap_quant >= 1 (VQ-32).
 pub const DEFAULT_BLEND_MAX: i32 = 63;
 
-/// Quantise `x` with step `step` ([VE] `quant`): dead zone `|x| <= floor(step/2)`, exact
+/// Quantise `x` with step `step` (\[VE\] `quant`): dead zone `|x| <= floor(step/2)`, exact
 /// half steps beyond it round away from zero; step 0 means no quantisation.
 pub fn quantise(x: i32, step: i32) -> i32 {
     if step <= 0 {
@@ -35,7 +35,7 @@ pub fn dequantise(level: i32, step: i32) -> i32 {
     }
 }
 
-/// Range divisor for a quantiser: the quantiser itself, 1 for quantiser 0 ([VD]).
+/// Range divisor for a quantiser: the quantiser itself, 1 for quantiser 0 (\[VD\]).
 pub fn range_scaler(quant: i32) -> i32 {
     if quant <= 0 {
         1

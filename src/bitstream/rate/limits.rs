@@ -35,7 +35,7 @@ pub struct ErrorLimits {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{source_name}:{line}: {message}")]
 pub struct LimitsError {
-    /// File name (or "<string>").
+    /// File name (or `<string>`).
     pub source_name: String,
     /// 1-based line.
     pub line: usize,
