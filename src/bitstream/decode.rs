@@ -597,11 +597,15 @@ impl<'a, 'o, M: AdaptiveModel> Decoder<'a, 'o, M> {
     }
 }
 
+/// One range block as read: its codes (`None` where a parameter has no code) and whether its
+/// marker bits were right; `None` when the I frame did not send the block.
+type ReadRangeBlock<'a> = Option<(&'a [Option<u8>], bool)>;
+
 /// The range blocks of a part's I frame applied to its state, marker bits checked (a wrong
 /// marker is a warning, an error in strict mode).
 fn apply_range_blocks<P: ParamSet, M: AdaptiveModel>(
     state: &mut ParamState<P, M>,
-    blocks: [Option<(&[Option<u8>], bool)>; 4],
+    blocks: [ReadRangeBlock<'_>; 4],
     opts: &DecoderOptions,
     warnings: &mut Vec<String>,
     index: usize,

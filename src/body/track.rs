@@ -7,7 +7,7 @@ use super::BodyError;
 use crate::bap::tables::NUM_BAPS;
 use crate::bap::BapSequence;
 
-/// Most output samples [`BapTrack::sample_times`] hands out.
+/// Most output samples `BapTrack::sample_times` hands out.
 pub const MAX_SAMPLES: u64 = 10_000_000;
 
 /// Keys of a BAP sequence.

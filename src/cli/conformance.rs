@@ -31,7 +31,7 @@ pub enum Side {
 #[derive(Debug, Args)]
 pub struct Common {
     /// The command, e.g. 'mydec {in} {out}' (no shell; placeholders {in} {out} {fap} {bap}
-    /// {name} {dir}; words between a bare [ and ] are dropped when a placeholder in them has
+    /// {name} {dir}; words between a bare `[` and `]` are dropped when a placeholder in them has
     /// no value).
     #[arg(long)]
     pub run: String,

@@ -1,7 +1,7 @@
 //! Emission: the bits of a planned stream with its chosen range codes. The plane header and
 //! timing, then per part its I-frame header, range blocks and segment; the parameter segment
-//! and the range blocks are written once for FAPs and BAPs ([`param_segment`],
-//! [`write_ranges`]), the face part adds the FAP 1 and 2 segments (visemes, expressions).
+//! and the range blocks are written once for FAPs and BAPs (`param_segment`,
+//! `write_ranges`), the face part adds the FAP 1 and 2 segments (visemes, expressions).
 
 use std::collections::BTreeSet;
 
@@ -339,13 +339,10 @@ mod tests {
         write_ranges(&mut w, &mut state, &mask, &codes);
         let bytes = w.into_bytes();
         let mut r = BitReader::new(&bytes);
-        for b in 0..4 {
+        for (c3, c200) in codes[3].into_iter().zip(codes[200]) {
             let block = BapRangeBlock::read(&mut r, &mask).unwrap();
             assert!(block.markers_ok);
-            assert_eq!(
-                (block.codes[3], block.codes[200], block.codes[4]),
-                (Some(codes[3][b]), Some(codes[200][b]), None)
-            );
+            assert_eq!((block.codes[3], block.codes[200], block.codes[4]), (Some(c3), Some(c200), None));
         }
         assert_eq!(state.unsignalled(), None);
         assert_eq!(state.ranges[3].i_max, 1860);

@@ -1,6 +1,6 @@
 //! Planning: closed-loop quantisation of every frame against the previous reconstruction
 //! (§3.3, §1.6.4), which does not depend on the range codes. The parameter loop is
-//! [`quantise_params`], one for FAPs 3..68 and BAPs; the face part adds FAPs 1 and 2.
+//! `quantise_params`, one for FAPs 3..68 and BAPs; the face part adds FAPs 1 and 2.
 
 use crate::bap::tables::BqpTable;
 use crate::bap::{BapFrame, BapSequence};
