@@ -205,7 +205,7 @@ fn play_and_render_take_bap_streams() {
     let img = image::open(&png).unwrap().to_rgb8();
     let rest = dir.path().join("rest.png");
     let out = Command::new(bin())
-        .args(["render", FILE, "--frame", "body", "--size", "80x60", "--supersample", "1", "-o"])
+        .args(["render", FILE, "--framing", "body", "--size", "80x60", "--supersample", "1", "-o"])
         .arg(&rest)
         .output()
         .unwrap();

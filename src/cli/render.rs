@@ -26,9 +26,10 @@ pub struct RenderArgs {
     /// H-Anim Humanoid.
     #[arg(long = "bap", value_name = "N=V")]
     pub baps: Vec<String>,
-    /// What the camera frames: face or body (default: body when BAPs are given).
+    /// What the camera frames: face or body (default: body when BAPs are given). The same
+    /// flag as `fba play --framing` (`--frame` always picks a frame of a stream).
     #[arg(long)]
-    pub frame: Option<Framing>,
+    pub framing: Option<Framing>,
     /// BAP conventions.
     #[command(flatten)]
     pub body: BodyArgs,
@@ -90,7 +91,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Box<dyn std::error::Error>> {
         textures: load_textures(&avatar, &args.avatar),
         ..PlayOptions::default()
     };
-    let framing = args.frame.unwrap_or(if args.baps.is_empty() { Framing::Face } else { Framing::Body });
+    let framing = args.framing.unwrap_or(if args.baps.is_empty() { Framing::Face } else { Framing::Body });
     let img = match &body {
         Some(body) if !args.baps.is_empty() || framing == Framing::Body => {
             render_body_frame(&avatar, body, &frame, &baps, args.body.conventions(), framing, &opts)?

@@ -1,0 +1,307 @@
+//! Coverage and depth: triangles snapped to 1/256 sample, integer edge functions with the
+//! top-left fill rule, the supersampled buffer with its touched spans and the coarse tile
+//! depth test.
+
+use super::*;
+
+/// What shading needs of one triangle corner.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Corner {
+    pub(super) pos: Vec3A,
+    pub(super) nrm: Vec3A,
+    pub(super) uv: Vec2,
+    /// Mesh vertex index, or [`NO_VERTEX`].
+    pub(super) vert: u32,
+}
+
+/// Which surface a triangle belongs to.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct TriMeta {
+    pub(super) geometry: u32,
+    /// Index of the mesh in the pose.
+    pub(super) mesh: u32,
+    /// Index of the source triangle in its geometry (shared by the pieces of a clipped one).
+    pub(super) source: u32,
+    pub(super) two_sided: bool,
+}
+
+/// A triangle that reached the sample buffer, with what shading needs.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct RasterTri {
+    /// Corner 0 in sample units.
+    pub(super) x0: f32,
+    pub(super) y0: f32,
+    /// Screen-space barycentric weights of corners 1 and 2 as gradients from corner 0:
+    /// `l = g[0]·(x - x0) + g[1]·(y - y0)`.
+    pub(super) l1: [f32; 2],
+    pub(super) l2: [f32; 2],
+    pub(super) inv_w: [f32; 3],
+    pub(super) corners: [Corner; 3],
+    pub(super) meta: TriMeta,
+}
+
+impl RasterTri {
+    /// Whether `other` continues the same smooth surface: same mesh and a shared vertex with
+    /// the same texture coordinate (or a piece of the same clipped triangle). Such triangles
+    /// interpolate the same normals across their shared edge, so one shading sample serves
+    /// a pixel they split.
+    pub(super) fn continues(&self, other: &RasterTri) -> bool {
+        if self.meta.mesh != other.meta.mesh {
+            return false;
+        }
+        if self.meta.source == other.meta.source {
+            return true;
+        }
+        self.corners
+            .iter()
+            .any(|a| a.vert != NO_VERTEX && other.corners.iter().any(|b| b.vert == a.vert && b.uv == a.uv))
+    }
+}
+
+/// Edge function of edge a->b at p (fixed point, y down): positive on the inside of a
+/// triangle whose vertices run clockwise as displayed. A front face (counter-clockwise seen
+/// from outside, VRML97) runs counter-clockwise on screen too, so its orient is negative.
+#[inline]
+pub(super) fn orient(ax: i64, ay: i64, bx: i64, by: i64, px: i64, py: i64) -> i64 {
+    (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+}
+
+/// Top-left rule for a positively oriented triangle (y down): a top edge is horizontal and
+/// runs in +x; a left edge runs upwards (-y).
+#[inline]
+pub(super) fn is_top_left(ax: i64, ay: i64, bx: i64, by: i64) -> bool {
+    (ay == by && bx > ax) || by < ay
+}
+
+/// The supersampled coverage/depth buffer and the frame's triangles.
+///
+/// Each sample row remembers the span of columns triangles touched this frame, so the next
+/// frame clears only those and the resolve fills the rest of the picture with the background
+/// without reading the buffer.
+#[derive(Debug, Default)]
+pub(super) struct Buffers {
+    pub(super) sw: usize,
+    pub(super) sh: usize,
+    pub(super) depth: Vec<f32>,
+    pub(super) ids: Vec<u32>,
+    /// Per sample row: columns `span_lo..span_hi` may hold triangle samples (empty when
+    /// `span_lo >= span_hi`); everything else is at its cleared value.
+    pub(super) span_lo: Vec<u32>,
+    pub(super) span_hi: Vec<u32>,
+    pub(super) tris: Vec<RasterTri>,
+    /// Farthest depth of each `TILE` x `TILE` tile (infinite where a sample is empty), as
+    /// of the last [`Buffers::build_tile_max`].
+    pub(super) tile_max: Vec<f32>,
+    pub(super) tiles_w: usize,
+}
+
+impl Buffers {
+    pub(super) fn reset(&mut self, sw: usize, sh: usize) {
+        let n = sw * sh;
+        if self.sw != sw || self.sh != sh || self.depth.len() != n || self.ids.len() != n || self.span_lo.len() != sh {
+            self.sw = sw;
+            self.sh = sh;
+            self.depth.clear();
+            self.depth.resize(n, f32::INFINITY);
+            self.ids.clear();
+            self.ids.resize(n, EMPTY);
+            self.span_lo.clear();
+            self.span_lo.resize(sh, u32::MAX);
+            self.span_hi.clear();
+            self.span_hi.resize(sh, 0);
+        } else {
+            for (row, (lo, hi)) in self.span_lo.iter_mut().zip(self.span_hi.iter_mut()).enumerate() {
+                if *lo < *hi {
+                    let range = row * sw + *lo as usize..row * sw + (*hi as usize).min(sw);
+                    if let Some(d) = self.depth.get_mut(range.clone()) {
+                        d.fill(f32::INFINITY);
+                    }
+                    if let Some(i) = self.ids.get_mut(range) {
+                        i.fill(EMPTY);
+                    }
+                }
+                *lo = u32::MAX;
+                *hi = 0;
+            }
+        }
+        self.tris.clear();
+    }
+
+    /// Compute every tile's farthest depth from the buffer as it is now.
+    pub(super) fn build_tile_max(&mut self) {
+        let (sw, sh) = (self.sw, self.sh);
+        let (tw, th) = (sw.div_ceil(TILE), sh.div_ceil(TILE));
+        self.tiles_w = tw;
+        self.tile_max.clear();
+        self.tile_max.resize(tw * th, f32::INFINITY);
+        for ty in 0..th {
+            let rows = ty * TILE..((ty + 1) * TILE).min(sh);
+            // Columns covered by every row of the tile row: outside them some sample is empty.
+            let (mut lo, mut hi) = (0usize, sw);
+            for r in rows.clone() {
+                let (a, b) =
+                    (self.span_lo.get(r).copied().unwrap_or(u32::MAX), self.span_hi.get(r).copied().unwrap_or(0));
+                lo = lo.max(a as usize);
+                hi = hi.min(b as usize);
+            }
+            if lo >= hi {
+                continue;
+            }
+            for tx in lo / TILE..hi.min(sw).div_ceil(TILE) {
+                let cols = tx * TILE..((tx + 1) * TILE).min(sw);
+                if cols.start < lo || cols.end > hi {
+                    continue;
+                }
+                let mut far = f32::NEG_INFINITY;
+                for r in rows.clone() {
+                    if let Some(d) = self.depth.get(r * sw + cols.start..r * sw + cols.end) {
+                        far = d.iter().fold(far, |m, &v| if v > m { v } else { m });
+                    }
+                }
+                if let Some(t) = self.tile_max.get_mut(ty * tw + tx) {
+                    *t = far;
+                }
+            }
+        }
+    }
+
+    /// Whether a triangle lies behind every sample of every tile its bounding box touches
+    /// (so rasterising it could not change a sample). Exact: depth is affine over the
+    /// triangle, so no sample of it is nearer than its nearest corner.
+    pub(super) fn occluded(&self, s: &[ScreenVert; 3]) -> bool {
+        let near = s[0].z.min(s[1].z).min(s[2].z);
+        if !near.is_finite() || self.tiles_w == 0 {
+            return false;
+        }
+        let half = SUB / 2;
+        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
+        let last = |hi: i64| (hi - half).div_euclid(SUB);
+        let x0 = first(s[0].x.min(s[1].x).min(s[2].x)).max(0);
+        let x1 = last(s[0].x.max(s[1].x).max(s[2].x)).min(self.sw as i64 - 1);
+        let y0 = first(s[0].y.min(s[1].y).min(s[2].y)).max(0);
+        let y1 = last(s[0].y.max(s[1].y).max(s[2].y)).min(self.sh as i64 - 1);
+        if x0 > x1 || y0 > y1 {
+            return true;
+        }
+        let t = TILE as i64;
+        (y0 / t..=y1 / t).all(|ty| {
+            (x0 / t..=x1 / t)
+                .all(|tx| self.tile_max.get(ty as usize * self.tiles_w + tx as usize).is_some_and(|&far| far < near))
+        })
+    }
+
+    /// Record a triangle (snapped corners, signed doubled area `area`, nonzero) and
+    /// scan-convert it. Returns whether any sample centre lay inside it.
+    pub(super) fn push_triangle(&mut self, s: [ScreenVert; 3], area: i64, corners: [Corner; 3], meta: TriMeta) -> bool {
+        let Ok(id) = u32::try_from(self.tris.len()) else { return false };
+        if id == EMPTY || area == 0 {
+            return false;
+        }
+        // Rasterise with positive orientation.
+        let ([s0, s1, s2], [c0, c1, c2]) = (s, corners);
+        let (s, corners) = if area < 0 { ([s0, s2, s1], [c0, c2, c1]) } else { ([s0, s1, s2], [c0, c1, c2]) };
+        let (x, y) = (s.map(|v| v.x), s.map(|v| v.y));
+        let inv = SUB as f64 / area.unsigned_abs() as f64;
+        let grad = |d: i64| (d as f64 * inv) as f32;
+        self.tris.push(RasterTri {
+            x0: x[0] as f32 / SUB as f32,
+            y0: y[0] as f32 / SUB as f32,
+            l1: [grad(y[2] - y[0]), grad(x[0] - x[2])],
+            l2: [grad(y[0] - y[1]), grad(x[1] - x[0])],
+            inv_w: s.map(|v| v.inv_w),
+            corners,
+            meta,
+        });
+        let covered = self.rasterize(x, y, s.map(|v| v.z), id);
+        if !covered {
+            self.tris.pop();
+        }
+        covered
+    }
+
+    /// Scan-convert one triangle (vertices already snapped, positively oriented). Returns
+    /// whether any sample centre lay inside it (whatever the depth test said).
+    pub(super) fn rasterize(&mut self, x: [i64; 3], y: [i64; 3], z: [f32; 3], id: u32) -> bool {
+        let area = orient(x[0], y[0], x[1], y[1], x[2], y[2]);
+        if area <= 0 {
+            return false;
+        }
+        let half = SUB / 2;
+        let min_x = x[0].min(x[1]).min(x[2]);
+        let max_x = x[0].max(x[1]).max(x[2]);
+        let min_y = y[0].min(y[1]).min(y[2]);
+        let max_y = y[0].max(y[1]).max(y[2]);
+        // Sample i has its centre at i*SUB + SUB/2.
+        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
+        let last = |hi: i64| (hi - half).div_euclid(SUB);
+        let x0 = first(min_x).max(0);
+        let x1 = last(max_x).min(self.sw as i64 - 1);
+        let y0 = first(min_y).max(0);
+        let y1 = last(max_y).min(self.sh as i64 - 1);
+        if x0 > x1 || y0 > y1 {
+            return false;
+        }
+        let px = x0 * SUB + half;
+        let py = y0 * SUB + half;
+        // Edge a->b: its function at the first sample (top-left biased) and its steps.
+        let edge = |(ax, ay): (i64, i64), (bx, by): (i64, i64)| {
+            let bias = if is_top_left(ax, ay, bx, by) { 0 } else { -1 };
+            (orient(ax, ay, bx, by, px, py) + bias, -(by - ay) * SUB, (bx - ax) * SUB)
+        };
+        // Edges opposite each vertex: e0 = v1->v2, e1 = v2->v0, e2 = v0->v1.
+        let (v0, v1, v2) = ((x[0], y[0]), (x[1], y[1]), (x[2], y[2]));
+        let edges = [edge(v1, v2), edge(v2, v0), edge(v0, v1)];
+        let mut row = edges.map(|e| e.0);
+        let step_x = edges.map(|e| e.1);
+        let step_y = edges.map(|e| e.2);
+        // Depth is affine in screen space: z = z0 + l1 (z1 - z0) + l2 (z2 - z0).
+        let inv_area = 1.0 / area as f64;
+        let (dz1, dz2) = (f64::from(z[1] - z[0]), f64::from(z[2] - z[0]));
+        let w1 = orient(x[2], y[2], x[0], y[0], px, py) as f64;
+        let w2 = orient(x[0], y[0], x[1], y[1], px, py) as f64;
+        let mut z_row = f64::from(z[0]) + (w1 * dz1 + w2 * dz2) * inv_area;
+        let dzdx = ((step_x[1] as f64) * dz1 + (step_x[2] as f64) * dz2) * inv_area;
+        let dzdy = ((step_y[1] as f64) * dz1 + (step_y[2] as f64) * dz2) * inv_area;
+        let (lo, hi) = (x0 as usize, x1 as usize + 1);
+        let sw = self.sw;
+        let mut covered = false;
+        for sy in y0 as usize..=y1 as usize {
+            let range = sy * sw + lo..sy * sw + hi;
+            let (Some(depth), Some(ids)) = (self.depth.get_mut(range.clone()), self.ids.get_mut(range)) else {
+                break;
+            };
+            let [mut w0, mut w1, mut w2] = row;
+            let mut zf = z_row;
+            let mut inside_row = false;
+            for (d, slot) in depth.iter_mut().zip(ids.iter_mut()) {
+                if (w0 | w1 | w2) >= 0 {
+                    inside_row = true;
+                    let zs = zf as f32;
+                    if zs < *d {
+                        *d = zs;
+                        *slot = id;
+                    }
+                } else if inside_row {
+                    // Convex: once out again, the rest of the row is outside.
+                    break;
+                }
+                w0 += step_x[0];
+                w1 += step_x[1];
+                w2 += step_x[2];
+                zf += dzdx;
+            }
+            if inside_row {
+                covered = true;
+                if let (Some(a), Some(b)) = (self.span_lo.get_mut(sy), self.span_hi.get_mut(sy)) {
+                    *a = (*a).min(lo as u32);
+                    *b = (*b).max(hi as u32);
+                }
+            }
+            row[0] += step_y[0];
+            row[1] += step_y[1];
+            row[2] += step_y[2];
+            z_row += dzdy;
+        }
+        covered
+    }
+}
