@@ -32,9 +32,9 @@ pub(super) const UNSIGNED_INT: u32 = 5125;
 pub(super) const ARRAY_BUFFER: u32 = 34962;
 pub(super) const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 pub(super) const TRIANGLES: u32 = 4;
-pub(super) const GLB_MAGIC: u32 = 0x4654_6C67;
-pub(super) const GLB_JSON: u32 = 0x4E4F_534A;
-pub(super) const GLB_BIN: u32 = 0x004E_4942;
+const GLB_MAGIC: u32 = 0x4654_6C67;
+const GLB_JSON: u32 = 0x4E4F_534A;
+const GLB_BIN: u32 = 0x004E_4942;
 /// Largest GLB we produce (the format's length field is 32-bit).
 pub const MAX_GLB_BYTES: usize = u32::MAX as usize;
 
@@ -88,6 +88,32 @@ pub(super) fn set(v: &mut Value, key: &str, value: Value) {
     if let Some(obj) = v.as_object_mut() {
         obj.insert(key.to_string(), value);
     }
+}
+
+/// The GLB container (glTF 2.0 §4.4): the buffer views, accessors and buffer of `bin` added
+/// to `root`, then the header, the JSON chunk (space-padded to 4 bytes) and the BIN chunk.
+pub(super) fn glb(mut root: Value, mut bin: Bin) -> Result<Vec<u8>, ExportError> {
+    bin.align();
+    set(&mut root, "bufferViews", json!(bin.views));
+    set(&mut root, "accessors", json!(bin.accessors));
+    set(&mut root, "buffers", json!([{ "byteLength": bin.data.len() }]));
+    let mut json_bytes = serde_json::to_vec(&root).map_err(ExportError::Json)?;
+    while json_bytes.len() % 4 != 0 {
+        json_bytes.push(b' ');
+    }
+    let total = 12 + 8 + json_bytes.len() + 8 + bin.data.len();
+    if total > MAX_GLB_BYTES {
+        return Err(ExportError::TooLarge { bytes: total as u64 });
+    }
+    let mut out = Vec::with_capacity(total);
+    for word in [GLB_MAGIC, 2, total as u32, json_bytes.len() as u32, GLB_JSON] {
+        out.extend_from_slice(&word.to_le_bytes());
+    }
+    out.extend_from_slice(&json_bytes);
+    out.extend_from_slice(&(bin.data.len() as u32).to_le_bytes());
+    out.extend_from_slice(&GLB_BIN.to_le_bytes());
+    out.extend_from_slice(&bin.data);
+    Ok(out)
 }
 
 /// The binary buffer being filled.
@@ -426,27 +452,7 @@ pub fn glb_bytes(
         }]);
         set(&mut root, "animations", animations);
     }
-    bin.align();
-    set(&mut root, "bufferViews", json!(bin.views));
-    set(&mut root, "accessors", json!(bin.accessors));
-    set(&mut root, "buffers", json!([{ "byteLength": bin.data.len() }]));
-    let mut json_bytes = serde_json::to_vec(&root).map_err(ExportError::Json)?;
-    while json_bytes.len() % 4 != 0 {
-        json_bytes.push(b' ');
-    }
-    let total = 12 + 8 + json_bytes.len() + 8 + bin.data.len();
-    if total > MAX_GLB_BYTES {
-        return Err(ExportError::TooLarge { bytes: total as u64 });
-    }
-    let mut out = Vec::with_capacity(total);
-    for word in [GLB_MAGIC, 2, total as u32, json_bytes.len() as u32, GLB_JSON] {
-        out.extend_from_slice(&word.to_le_bytes());
-    }
-    out.extend_from_slice(&json_bytes);
-    out.extend_from_slice(&(bin.data.len() as u32).to_le_bytes());
-    out.extend_from_slice(&GLB_BIN.to_le_bytes());
-    out.extend_from_slice(&bin.data);
-    Ok(out)
+    glb(root, bin)
 }
 
 /// Write a GLB atomically.

@@ -16,8 +16,7 @@ use glam::{Mat4, Quat, Vec3};
 use serde_json::{json, Value};
 
 use super::gltf::{
-    finite, material_json, reversed_winding, select_keyframes, set, Bin, GltfOptions, ARRAY_BUFFER, FLOAT, GLB_BIN,
-    GLB_JSON, GLB_MAGIC, MAX_GLB_BYTES, TRIANGLES,
+    finite, material_json, reversed_winding, select_keyframes, set, Bin, GltfOptions, ARRAY_BUFFER, FLOAT, TRIANGLES,
 };
 use super::{check_times, joint_frames, moving_meshes, ExportError};
 use crate::animate::SkinBinding;
@@ -252,27 +251,7 @@ pub fn skinned_glb_bytes(
             json!([{ "name": opts.animation_name, "samplers": samplers, "channels": channels }]),
         );
     }
-    bin.align();
-    set(&mut root, "bufferViews", json!(bin.views));
-    set(&mut root, "accessors", json!(bin.accessors));
-    set(&mut root, "buffers", json!([{ "byteLength": bin.data.len() }]));
-    let mut json_bytes = serde_json::to_vec(&root).map_err(ExportError::Json)?;
-    while json_bytes.len() % 4 != 0 {
-        json_bytes.push(b' ');
-    }
-    let total = 12 + 8 + json_bytes.len() + 8 + bin.data.len();
-    if total > MAX_GLB_BYTES {
-        return Err(ExportError::TooLarge { bytes: total as u64 });
-    }
-    let mut out = Vec::with_capacity(total);
-    for word in [GLB_MAGIC, 2, total as u32, json_bytes.len() as u32, GLB_JSON] {
-        out.extend_from_slice(&word.to_le_bytes());
-    }
-    out.extend_from_slice(&json_bytes);
-    out.extend_from_slice(&(bin.data.len() as u32).to_le_bytes());
-    out.extend_from_slice(&GLB_BIN.to_le_bytes());
-    out.extend_from_slice(&bin.data);
-    Ok(out)
+    super::gltf::glb(root, bin)
 }
 
 #[cfg(test)]
