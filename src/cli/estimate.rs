@@ -13,6 +13,7 @@ use crate::bitstream::{EncoderSettings, RangeChoice};
 use crate::estimate::faps::{FapOptions, FapSet, LipContours};
 use crate::estimate::model::ModelPaths;
 use crate::estimate::overlay;
+use crate::estimate::refine::RefineOptions;
 use crate::estimate::register::Registration;
 use crate::estimate::sequence::{self, LocatedPhoto, SequenceOptions};
 use crate::estimate::{inputs, EstimateError, Estimator, EstimatorOptions, Method, PointsFile};
@@ -57,6 +58,11 @@ pub struct EstimateArgs {
     /// Estimate each eyeball on its own (default: both get the mean angle, conjugate gaze).
     #[arg(long)]
     pub independent_eyes: bool,
+    /// Leave the located points as the landmark model gives them (default: with a --neutral
+    /// photo, brows, outer lips and chin are refined by patch tracking against it;
+    /// `docs/synthesis-eval.md`).
+    #[arg(long)]
+    pub no_refine: bool,
     /// Use feature points from this JSON (the format --json writes) instead of locating.
     #[arg(long)]
     pub points: Option<PathBuf>,
@@ -185,7 +191,7 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             if photos.is_empty() {
                 return Err("no photos given".into());
             }
-            let neutral = match &a.neutral {
+            let (neutral, refiner) = match &a.neutral {
                 Some(n) => {
                     let (lp, loc, img) = sequence::locate_file(&est, n)?;
                     for m in &lp.points.messages {
@@ -194,14 +200,16 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
                     if let Some(dir) = &a.overlay {
                         overlay::write_png(&overlay::draw(&img, &loc), &dir.join("neutral.png"))?;
                     }
-                    Some(lp)
+                    let refiner = (!a.no_refine)
+                        .then(|| sequence::Refiner::new(&img, &lp.points, opts.registration, RefineOptions::default()));
+                    (Some(lp), refiner)
                 }
-                None => None,
+                None => (None, None),
             };
             let bar = (photos.len() > 1).then(|| indicatif::ProgressBar::new(photos.len() as u64));
             let overlay_errors = Mutex::new(Vec::new());
             let index_of = |p: &Path| photos.iter().position(|q| q == p).unwrap_or(0);
-            let results = sequence::locate_files(&est, &photos, |p, r| {
+            let results = sequence::locate_files(&est, &photos, refiner.as_ref(), |p, r| {
                 match r {
                     Ok((lp, loc, img)) => {
                         for m in &lp.points.messages {
@@ -355,6 +363,7 @@ fn run_video(a: &EstimateArgs, input: crate::video::probe::Input) -> Result<Exit
             ..defaults.track
         },
         smooth: if a.no_smooth { None } else { defaults.smooth },
+        refine: if a.no_refine { None } else { defaults.refine },
         sequence: SequenceOptions {
             registration: a.register,
             faps: FapOptions {

@@ -8,7 +8,7 @@ use clap::Args;
 use super::play::{load_avatar, load_textures};
 use crate::estimate::faps::LipContours;
 use crate::estimate::{Estimator, EstimatorOptions};
-use crate::synthesis_eval::{evaluate, set, EvalOptions};
+use crate::synthesis_eval::{evaluate, set, EvalOptions, PointSource};
 
 /// Arguments of `fba eval-synthesis`.
 #[derive(Debug, Args)]
@@ -28,6 +28,13 @@ pub struct EvalSynthesisArgs {
     /// FAPs move the same vertices), inner or both.
     #[arg(long, default_value = "outer", value_parser = |s: &str| s.parse::<LipContours>())]
     pub lips: LipContours,
+    /// Feature points from: landmarks (located on each render: the closed loop) or oracle
+    /// (the avatar's own feature points, posed and projected: what perfect landmarks give).
+    #[arg(long, default_value = "landmarks", value_parser = |s: &str| s.parse::<PointSource>())]
+    pub points: PointSource,
+    /// Leave the landmarks as located (no patch tracking against the neutral render).
+    #[arg(long)]
+    pub no_refine: bool,
 }
 
 /// Run it.
@@ -37,9 +44,12 @@ pub fn run(a: EvalSynthesisArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         None => set::builtin(),
     };
     let avatar = load_avatar(&a.avatar)?;
-    let mut opts = EvalOptions { side: a.size, ..EvalOptions::default() };
+    let mut opts = EvalOptions { side: a.size, points: a.points, ..EvalOptions::default() };
     opts.play.textures = load_textures(&avatar, &a.avatar);
     opts.sequence.faps.lips = a.lips;
+    if a.no_refine {
+        opts.refine = None;
+    }
     let est = Estimator::new(EstimatorOptions::default())?;
     let name = a.avatar.display().to_string();
     let report = evaluate(&est, &avatar, &name, &cases, &opts, &mut |_, _| {})?;

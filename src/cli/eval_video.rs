@@ -30,6 +30,9 @@ pub struct EvalVideoArgs {
     /// Run the detector on every frame instead of tracking.
     #[arg(long)]
     pub no_track: bool,
+    /// No patch tracking of brows, outer lips and chin against the neutral frame.
+    #[arg(long)]
+    pub no_refine: bool,
     /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -48,6 +51,9 @@ pub fn run(a: EvalVideoArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         opts.video.smooth = None;
     }
     opts.video.track.track = !a.no_track;
+    if a.no_refine {
+        opts.video.refine = None;
+    }
     let est = Estimator::new(EstimatorOptions::default())?;
     let bar = indicatif::ProgressBar::new(a.frames as u64);
     if let Ok(style) = indicatif::ProgressStyle::with_template("{msg:9} {bar:30} {pos}/{len}, {per_sec}") {

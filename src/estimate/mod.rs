@@ -30,6 +30,7 @@ pub mod model;
 pub mod overlay;
 pub mod pipeline;
 pub mod points;
+pub mod refine;
 pub mod register;
 pub mod seed;
 pub mod sequence;

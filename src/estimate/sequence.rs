@@ -9,7 +9,8 @@ use rayon::prelude::*;
 
 use super::faps::{compute_frame, measure_fapu, FaceExtras, FapOptions};
 use super::pipeline::{Estimator, Located};
-use super::points::{PhotoPoints, PointsFile, FORMAT};
+use super::points::{FeaturePoints, PhotoPoints, PointsFile, FORMAT};
+use super::refine::{refine_points, Pyramid, RefineOptions};
 use super::register::{register, Registration};
 use super::{read_photo, EstimateError};
 use crate::fap::{FapFrame, FapSequence};
@@ -85,20 +86,66 @@ pub fn locate_file(est: &Estimator, path: &Path) -> Result<(LocatedPhoto, Locate
     Ok((photo_points(est, &name, &img, &loc), loc, img))
 }
 
-/// Locate many photo files in parallel (rayon), in input order. `each` is called once per
-/// photo as it finishes (progress bars, overlays).
-pub fn locate_files<F>(est: &Estimator, paths: &[PathBuf], each: F) -> Vec<Result<LocatedPhoto, EstimateError>>
+/// Locate many photo files in parallel (rayon), in input order, refining each against the
+/// neutral picture when a [`Refiner`] is given. `each` is called once per photo as it
+/// finishes (progress bars, overlays).
+pub fn locate_files<F>(
+    est: &Estimator,
+    paths: &[PathBuf],
+    refiner: Option<&Refiner>,
+    each: F,
+) -> Vec<Result<LocatedPhoto, EstimateError>>
 where
     F: Fn(&Path, &Result<(LocatedPhoto, Located, image::RgbImage), EstimateError>) + Sync,
 {
     paths
         .par_iter()
         .map(|p| {
-            let r = locate_file(est, p);
+            let mut r = locate_file(est, p);
+            if let (Ok((lp, _, img)), Some(refiner)) = (r.as_mut(), refiner) {
+                refiner.refine(lp, img);
+            }
             each(p, &r);
             r.map(|(lp, _, _)| lp)
         })
         .collect()
+}
+
+/// Patch tracking against a neutral picture ([`super::refine`]): its pyramid, its located
+/// points, and how frames are registered onto it.
+#[derive(Clone, Debug)]
+pub struct Refiner {
+    pyramid: Pyramid,
+    points: FeaturePoints,
+    registration: Registration,
+    options: RefineOptions,
+}
+
+impl Refiner {
+    /// Keep a located neutral picture.
+    pub fn new(
+        img: &image::RgbImage,
+        neutral: &PhotoPoints,
+        registration: Registration,
+        options: RefineOptions,
+    ) -> Refiner {
+        Refiner { pyramid: Pyramid::new(img, options.levels), points: neutral.points.clone(), registration, options }
+    }
+
+    /// Move the located points of `photo` that patch tracking finds better to their tracked
+    /// positions, and say how many in its messages.
+    pub fn refine(&self, photo: &mut LocatedPhoto, img: &image::RgbImage) {
+        let Ok(map) = register(&self.points, &photo.points.points, self.registration) else { return };
+        let pyramid = Pyramid::new(img, self.options.levels);
+        let (points, report) =
+            refine_points(&self.pyramid, &self.points, &pyramid, &photo.points.points, map, &self.options);
+        photo.points.points = points;
+        photo.points.messages.push(format!(
+            "patch tracking against the neutral picture moved {} of {} points",
+            report.tracked.len(),
+            report.tracked.len() + report.kept.len()
+        ));
+    }
 }
 
 /// Points with the canonical neutral computed without a mesh (for `--points` input).

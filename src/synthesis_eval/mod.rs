@@ -4,13 +4,14 @@
 //!
 //! This module sits above `render` and `estimate` and uses both.
 
+pub mod oracle;
 pub mod report;
 pub mod run;
 pub mod scene;
 pub mod set;
 
 pub use report::{Report, Summary};
-pub use run::{evaluate, EvalOptions};
+pub use run::{evaluate, EvalOptions, PointSource};
 pub use set::Case;
 
 /// What can go wrong in an evaluation.

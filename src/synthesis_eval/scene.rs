@@ -19,12 +19,28 @@ pub fn case_frame(case: &Case) -> FapFrame {
     f
 }
 
-/// Render `case` on `avatar` into a `side` x `side` picture.
-pub fn render_case(avatar: &Avatar, case: &Case, side: u32, opts: &PlayOptions) -> Result<RgbImage, SynthesisError> {
+/// Where a case's face goes in the `side` x `side` picture: the side of the square it is
+/// rendered into, and that square's top-left corner.
+pub fn placement(case: &Case, side: u32) -> (u32, i64, i64) {
     let inner = ((side as f32 * case.scale).round() as u32).clamp(1, side);
+    let free = f64::from(side - inner);
+    let x = (free / 2.0 + f64::from(case.shift[0]) * f64::from(side)).round().clamp(0.0, free) as i64;
+    let y = (free / 2.0 + f64::from(case.shift[1]) * f64::from(side)).round().clamp(0.0, free) as i64;
+    (inner, x, y)
+}
+
+/// The render options of a case's inner square (its size set).
+pub fn case_options(opts: &PlayOptions, inner: u32) -> PlayOptions {
     let mut o = opts.clone();
     o.render.width = inner;
     o.render.height = inner;
+    o
+}
+
+/// Render `case` on `avatar` into a `side` x `side` picture.
+pub fn render_case(avatar: &Avatar, case: &Case, side: u32, opts: &PlayOptions) -> Result<RgbImage, SynthesisError> {
+    let (inner, x, y) = placement(case, side);
+    let o = case_options(opts, inner);
     let face = render_frame(avatar, &case_frame(case), &o)?;
     if inner == side {
         return Ok(face);
@@ -32,9 +48,6 @@ pub fn render_case(avatar: &Avatar, case: &Case, side: u32, opts: &PlayOptions) 
     // The renderer fills uncovered pixels with its background: the corner is one of them.
     let bg = face.get_pixel_checked(0, 0).copied().unwrap_or(image::Rgb([0, 0, 0]));
     let mut out = RgbImage::from_pixel(side, side, bg);
-    let free = f64::from(side - inner);
-    let x = (free / 2.0 + f64::from(case.shift[0]) * f64::from(side)).round().clamp(0.0, free) as i64;
-    let y = (free / 2.0 + f64::from(case.shift[1]) * f64::from(side)).round().clamp(0.0, free) as i64;
     image::imageops::replace(&mut out, &face, x, y);
     Ok(out)
 }

@@ -11,7 +11,8 @@ use super::probe::{self, Input, VideoInfo};
 use super::smooth::{FapSmoother, OneEuroParams};
 use super::track::{Found, TrackOptions, Tracker};
 use super::VideoError;
-use crate::estimate::sequence::{frame_faps, locate_file, photo_points, SequenceOptions};
+use crate::estimate::refine::RefineOptions;
+use crate::estimate::sequence::{frame_faps, locate_file, photo_points, Refiner, SequenceOptions};
 use crate::estimate::{Estimator, PhotoPoints};
 use crate::fap::{FapFrame, FapSequence};
 
@@ -39,6 +40,10 @@ pub struct VideoOptions {
     pub smooth: Option<OneEuroParams>,
     /// Registration, FAP set, sequence name (the frame rate is the clip's).
     pub sequence: SequenceOptions,
+    /// Patch tracking of each frame's brows, outer lips and chin against the neutral picture
+    /// (`estimate::refine`); None = the landmarks as located. Frames before a
+    /// `--neutral-frame K` keep their landmarks (only their points wait for the neutral).
+    pub refine: Option<RefineOptions>,
 }
 
 impl Default for VideoOptions {
@@ -50,6 +55,7 @@ impl Default for VideoOptions {
             track: TrackOptions::default(),
             smooth: Some(OneEuroParams::default()),
             sequence: SequenceOptions { name: "fba estimate (video)".into(), ..SequenceOptions::default() },
+            refine: Some(RefineOptions::default()),
         }
     }
 }
@@ -136,10 +142,12 @@ pub fn run(
         let n = n.saturating_sub(opts.decode.start.map_or(0, |s| (s * rate).round() as u64));
         n.div_ceil(u64::from(every))
     });
+    let mut refiner: Option<Refiner> = None;
     let mut neutral: Option<PhotoPoints> = match &opts.neutral {
         NeutralSource::Photo(p) => {
-            let (lp, _, _) = locate_file(est, p)
+            let (lp, _, img) = locate_file(est, p)
                 .map_err(|e| VideoError::Neutral { source_name: p.display().to_string(), reason: e.to_string() })?;
+            refiner = opts.refine.map(|r| Refiner::new(&img, &lp.points, opts.sequence.registration, r));
             Some(lp.points)
         }
         NeutralSource::Frame(_) => None,
@@ -180,7 +188,15 @@ pub fn run(
             }
             Item::Frame { index, image } => {
                 let name = format!("{}#{index}", path.display());
-                let r = tracker.step(est, &image).map(|t| (photo_points(est, &name, &image, &t.located).points, t));
+                let r = tracker.step(est, &image).map(|t| {
+                    let mut lp = photo_points(est, &name, &image, &t.located);
+                    if opts.neutral == NeutralSource::Frame(index) && refiner.is_none() {
+                        refiner = opts.refine.map(|r| Refiner::new(&image, &lp.points, opts.sequence.registration, r));
+                    } else if let Some(r) = &refiner {
+                        r.refine(&mut lp, &image);
+                    }
+                    (lp.points, t)
+                });
                 (index, r.map_err(|e| e.to_string()))
             }
             Item::Failed { index, reason } => (index, Err(reason)),

@@ -1,0 +1,416 @@
+//! Local motion of the feature points between the neutral picture and the current one, by
+//! patch tracking (pyramidal Lucas-Kanade), in place of the landmark model's positions where
+//! the model cannot see the motion.
+//!
+//! A landmark network places each point from the whole face through a learned shape prior: on
+//! a picture whose brows rose, or whose lip corners moved outward, it moves those points by a
+//! fraction of the real motion (measured in `docs/synthesis-eval.md`: brows at a quarter, lip
+//! stretch at a fifth, with the avatar's own points giving the full motion). The image itself
+//! still shows the motion. For each point of [`TRACKED_POINTS`], the patch around the point
+//! in the neutral picture is found again in the current picture: warped by the similarity
+//! that maps the neutral face onto the current one (head roll, scale, position), started at
+//! the landmark model's position, refined by inverse-compositional Lucas-Kanade over an image
+//! pyramid, and kept only when the match is good (zero-mean normalised correlation of at least
+//! [`RefineOptions::min_correlation`]) and tracking back lands on the neutral point again
+//! (within [`RefineOptions::max_round_trip`] pixels). Otherwise the landmark stays.
+//!
+//! Tracking against the neutral picture (not frame to frame) does not drift.
+
+use glam::{Affine2, Mat2, Vec2};
+use image::RgbImage;
+
+use super::points::FeaturePoints;
+use crate::fap::tables::{fp, FeaturePointId};
+
+/// The points refined by tracking: the brows (4.1-4.6) and the lip corners (8.3, 8.4), where
+/// the landmark model reads a fraction of the motion and the patch keeps its look. The mid-lip
+/// points and the chin are not: when the mouth opens, the dark of the mouth enters their
+/// patches, and tracking them was measured to lose more than it gains
+/// (`docs/synthesis-eval.md`).
+pub const TRACKED_POINTS: [FeaturePointId; 8] =
+    [fp(4, 1), fp(4, 2), fp(4, 3), fp(4, 4), fp(4, 5), fp(4, 6), fp(8, 3), fp(8, 4)];
+
+/// Settings of [`refine_points`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefineOptions {
+    /// Patch half-size as a fraction of the neutral distance between the inner eye corners
+    /// (3.11, 3.12), which no FAP moves.
+    pub patch_over_eye_distance: f32,
+    /// Pyramid levels (each halves the picture).
+    pub levels: usize,
+    /// Iterations per level.
+    pub iterations: usize,
+    /// Smallest zero-mean normalised correlation of the final match.
+    pub min_correlation: f32,
+    /// Largest distance (pixels) between the neutral point and where tracking back lands.
+    pub max_round_trip: f32,
+    /// A patch whose weaker gradient direction carries less than this fraction of the
+    /// stronger one's energy is an edge: only the motion across it is measured.
+    pub min_eigen_ratio: f32,
+}
+
+impl Default for RefineOptions {
+    fn default() -> Self {
+        RefineOptions {
+            patch_over_eye_distance: 0.2,
+            levels: 3,
+            iterations: 30,
+            min_correlation: 0.8,
+            max_round_trip: 1.0,
+            min_eigen_ratio: 0.15,
+        }
+    }
+}
+
+/// What refining did, per point.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RefineReport {
+    /// Points replaced by their tracked position.
+    pub tracked: Vec<FeaturePointId>,
+    /// Points left at the landmark position, with why.
+    pub kept: Vec<(FeaturePointId, String)>,
+}
+
+/// A grey picture, one f32 per pixel (0..255).
+#[derive(Clone, Debug)]
+pub struct Grey {
+    width: usize,
+    height: usize,
+    data: Vec<f32>,
+}
+
+impl Grey {
+    /// Luma of an RGB picture (BT.601 weights).
+    pub fn from_rgb(img: &RgbImage) -> Grey {
+        let data =
+            img.pixels().map(|p| 0.299 * f32::from(p[0]) + 0.587 * f32::from(p[1]) + 0.114 * f32::from(p[2])).collect();
+        Grey { width: img.width() as usize, height: img.height() as usize, data }
+    }
+
+    fn at(&self, x: usize, y: usize) -> f32 {
+        self.data.get(y * self.width + x).copied().unwrap_or(0.0)
+    }
+
+    /// Bilinear sample at pixel-centre coordinates (pixel (i, j) has its centre at (i, j));
+    /// None outside the picture.
+    fn sample(&self, p: Vec2) -> Option<f32> {
+        if !(p.x >= 0.0 && p.y >= 0.0 && p.x <= (self.width - 1) as f32 && p.y <= (self.height - 1) as f32) {
+            return None;
+        }
+        let (x0, y0) = (p.x.floor() as usize, p.y.floor() as usize);
+        let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(self.height - 1));
+        let (fx, fy) = (p.x - x0 as f32, p.y - y0 as f32);
+        let top = self.at(x0, y0) * (1.0 - fx) + self.at(x1, y0) * fx;
+        let bottom = self.at(x0, y1) * (1.0 - fx) + self.at(x1, y1) * fx;
+        Some(top * (1.0 - fy) + bottom * fy)
+    }
+
+    /// Half the size (2x2 means), or None when too small to halve.
+    fn halve(&self) -> Option<Grey> {
+        let (w, h) = (self.width / 2, self.height / 2);
+        if w < 8 || h < 8 {
+            return None;
+        }
+        let mut data = Vec::with_capacity(w * h);
+        for y in 0..h {
+            for x in 0..w {
+                let s = self.at(2 * x, 2 * y)
+                    + self.at(2 * x + 1, 2 * y)
+                    + self.at(2 * x, 2 * y + 1)
+                    + self.at(2 * x + 1, 2 * y + 1);
+                data.push(s * 0.25);
+            }
+        }
+        Some(Grey { width: w, height: h, data })
+    }
+}
+
+/// An image pyramid: level 0 is the picture.
+#[derive(Clone, Debug)]
+pub struct Pyramid(Vec<Grey>);
+
+impl Pyramid {
+    /// Build up to `levels` levels.
+    pub fn new(img: &RgbImage, levels: usize) -> Pyramid {
+        let mut v = vec![Grey::from_rgb(img)];
+        while v.len() < levels.max(1) {
+            match v.last().and_then(Grey::halve) {
+                Some(g) => v.push(g),
+                None => break,
+            }
+        }
+        Pyramid(v)
+    }
+
+    /// The number of levels.
+    pub fn levels(&self) -> usize {
+        self.0.len()
+    }
+}
+
+/// Pixel-centre coordinates at a pyramid level, from level-0 pixel coordinates whose pixel
+/// (i, j) covers [i, i+1) x [j, j+1) (the feature points' convention).
+fn to_level(p: Vec2, level: usize) -> Vec2 {
+    p / (1u32 << level) as f32 - Vec2::splat(0.5)
+}
+
+fn from_level(p: Vec2, level: usize) -> Vec2 {
+    (p + Vec2::splat(0.5)) * (1u32 << level) as f32
+}
+
+/// The solve of a Lucas-Kanade step for a patch's structure tensor `h`: the full inverse
+/// when the patch constrains both directions, else a projection on its one strong direction
+/// (a brow or a lip line is an edge: motion along it cannot be seen, and solving for it would
+/// let the point slide along the edge). Returns the solve and the strong direction when only
+/// one is usable.
+fn step_solver(h: Mat2, min_ratio: f32) -> Option<(Mat2, Option<Vec2>)> {
+    let (a, b, d) = (h.x_axis.x, h.x_axis.y, h.y_axis.y);
+    let mean = 0.5 * (a + d);
+    let spread = (0.25 * (a - d) * (a - d) + b * b).sqrt();
+    let (big, small) = (mean + spread, mean - spread);
+    if !(big > 1e-6) {
+        return None;
+    }
+    if small >= min_ratio * big {
+        return Some((h.inverse(), None));
+    }
+    // Eigenvector of the large eigenvalue.
+    let v = if b.abs() > 1e-9 {
+        Vec2::new(big - d, b)
+    } else if a >= d {
+        Vec2::X
+    } else {
+        Vec2::Y
+    };
+    let e = v.try_normalize()?;
+    // delta = e (e . g) / big
+    let m = Mat2::from_cols(e * e.x, e * e.y) / big;
+    Some((m, Some(e)))
+}
+
+/// Track the patch of `from` around `p` (level-0 coordinates) into `to`, warped by `linear`
+/// (the 2x2 part of the map from `from` to `to`), starting at `start`. Returns the tracked
+/// position, the final correlation, and the one direction (template frame) along which the
+/// patch constrains the motion when it is an edge.
+fn track(
+    from: &Pyramid,
+    to: &Pyramid,
+    p: Vec2,
+    start: Vec2,
+    linear: Mat2,
+    radius: f32,
+    opts: &RefineOptions,
+) -> Option<(Vec2, f32, Option<Vec2>)> {
+    let levels = from.levels().min(to.levels());
+    let mut c = start;
+    let mut edge = None;
+    for level in (0..levels).rev() {
+        let (f, t) = (from.0.get(level)?, to.0.get(level)?);
+        let r = (radius / (1u32 << level) as f32).max(3.0).round() as i32;
+        let p_l = to_level(p, level);
+        // Template and its gradient (central differences) in template coordinates.
+        let mut tpl = Vec::with_capacity(((2 * r + 1) * (2 * r + 1)) as usize);
+        let mut h = Mat2::ZERO;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let o = Vec2::new(dx as f32, dy as f32);
+                let q = p_l + o;
+                let v = f.sample(q)?;
+                let gx = (f.sample(q + Vec2::X)? - f.sample(q - Vec2::X)?) * 0.5;
+                let gy = (f.sample(q + Vec2::Y)? - f.sample(q - Vec2::Y)?) * 0.5;
+                h += Mat2::from_cols(Vec2::new(gx * gx, gx * gy), Vec2::new(gx * gy, gy * gy));
+                tpl.push((o, v, Vec2::new(gx, gy)));
+            }
+        }
+        let (solve, strong) = step_solver(h, opts.min_eigen_ratio)?;
+        edge = strong;
+        let mut c_l = to_level(c, level);
+        for _ in 0..opts.iterations {
+            let mut b = Vec2::ZERO;
+            for &(o, v, g) in &tpl {
+                let e = t.sample(c_l + linear * o)? - v;
+                b += g * e;
+            }
+            let delta = solve * b;
+            // Compose with the inverse of the template-frame step.
+            c_l -= linear * delta;
+            if !c_l.is_finite() {
+                return None;
+            }
+            if delta.length_squared() < 1e-4 {
+                break;
+            }
+        }
+        c = from_level(c_l, level);
+    }
+    let corr =
+        correlation(from.0.first()?, to.0.first()?, to_level(p, 0), to_level(c, 0), linear, radius.round() as i32)?;
+    Some((c, corr, edge))
+}
+
+/// Zero-mean normalised correlation of the patch at `p` in `a` and its warp at `q` in `b`.
+fn correlation(a: &Grey, b: &Grey, p: Vec2, q: Vec2, linear: Mat2, r: i32) -> Option<f32> {
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for dy in -r..=r {
+        for dx in -r..=r {
+            let o = Vec2::new(dx as f32, dy as f32);
+            xs.push(a.sample(p + o)?);
+            ys.push(b.sample(q + linear * o)?);
+        }
+    }
+    let n = xs.len() as f32;
+    let (mx, my) = (xs.iter().sum::<f32>() / n, ys.iter().sum::<f32>() / n);
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (x, y) in xs.iter().zip(&ys) {
+        sxy += (x - mx) * (y - my);
+        sxx += (x - mx) * (x - mx);
+        syy += (y - my) * (y - my);
+    }
+    let d = (sxx * syy).sqrt();
+    (d > 1e-3).then(|| sxy / d)
+}
+
+/// Refine `current`'s [`TRACKED_POINTS`] by tracking their neutral patches. `to_neutral` maps
+/// the current picture's points onto the neutral ones (the registration); its inverse warps
+/// the patches.
+pub fn refine_points(
+    neutral_pyramid: &Pyramid,
+    neutral: &FeaturePoints,
+    current_pyramid: &Pyramid,
+    current: &FeaturePoints,
+    to_neutral: Affine2,
+    opts: &RefineOptions,
+) -> (FeaturePoints, RefineReport) {
+    let mut out = current.clone();
+    let mut report = RefineReport::default();
+    let eyes = match (neutral.get(fp(3, 11)), neutral.get(fp(3, 12))) {
+        (Some(a), Some(b)) => a.distance(b),
+        _ => return (out, report),
+    };
+    let forward = to_neutral.inverse();
+    if !forward.matrix2.is_finite() || forward.matrix2.determinant().abs() < 1e-6 {
+        return (out, report);
+    }
+    let linear = forward.matrix2;
+    let radius = (eyes * opts.patch_over_eye_distance).clamp(3.0, 24.0);
+    for id in TRACKED_POINTS {
+        let (Some(p), Some(start)) = (neutral.get(id), current.get(id)) else { continue };
+        let Some((q, corr, edge)) = track(neutral_pyramid, current_pyramid, p, start, linear, radius, opts) else {
+            report.kept.push((id, "patch outside the picture or without texture".into()));
+            continue;
+        };
+        if corr < opts.min_correlation {
+            report.kept.push((id, format!("correlation {corr:.2} < {:.2}", opts.min_correlation)));
+            continue;
+        }
+        let back = track(current_pyramid, neutral_pyramid, q, p, linear.inverse(), radius, opts);
+        // On an edge only the motion across it is measured: the round trip is checked, and
+        // the point moved, along that direction alone (the landmark keeps the other).
+        let across = edge.map(|e| (linear * Mat2::from_cols(e, e.perp())).x_axis.normalize_or_zero());
+        match back {
+            Some((b, _, _)) => {
+                let miss = match edge {
+                    Some(e) => (b - p).dot(e).abs(),
+                    None => b.distance(p),
+                };
+                if miss > opts.max_round_trip {
+                    report.kept.push((id, format!("round trip {miss:.2} px")));
+                    continue;
+                }
+                let moved = match across {
+                    Some(n) => start + n * (q - start).dot(n),
+                    None => q,
+                };
+                out.set(id, moved);
+                report.tracked.push(id);
+            }
+            None => report.kept.push((id, "tracking back failed".into())),
+        }
+    }
+    (out, report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A picture of smooth blobs (texture everywhere), shifted by `d`.
+    fn blobs(w: u32, h: u32, d: Vec2) -> RgbImage {
+        RgbImage::from_fn(w, h, |x, y| {
+            let (x, y) = (x as f32 - d.x, y as f32 - d.y);
+            let v = 128.0 + 60.0 * (x * 0.21).sin() * (y * 0.17).cos() + 40.0 * ((x + y) * 0.09).sin();
+            let v = v.clamp(0.0, 255.0) as u8;
+            image::Rgb([v, v, v])
+        })
+    }
+
+    fn points(list: &[(FeaturePointId, Vec2)]) -> FeaturePoints {
+        let mut p = FeaturePoints::default();
+        for &(id, v) in list {
+            p.set(id, v);
+        }
+        p
+    }
+
+    #[test]
+    fn a_shifted_patch_is_found_from_a_wrong_start() {
+        let d = Vec2::new(4.3, -6.6);
+        let (a, b) = (Pyramid::new(&blobs(200, 200, Vec2::ZERO), 3), Pyramid::new(&blobs(200, 200, d), 3));
+        let brow = Vec2::new(100.0, 80.0);
+        let neutral =
+            points(&[(fp(3, 11), Vec2::new(80.0, 100.0)), (fp(3, 12), Vec2::new(120.0, 100.0)), (fp(4, 1), brow)]);
+        // The landmark model saw a quarter of the motion.
+        let current = points(&[(fp(4, 1), brow + d * 0.25)]);
+        let (out, report) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions::default());
+        assert_eq!(report.tracked, vec![fp(4, 1)], "{report:?}");
+        let got = out.get(fp(4, 1)).unwrap();
+        assert!(got.distance(brow + d) < 0.1, "{got} vs {}", brow + d);
+    }
+
+    #[test]
+    fn a_flat_patch_keeps_the_landmark() {
+        let flat = RgbImage::from_pixel(120, 120, image::Rgb([90, 90, 90]));
+        let (a, b) = (Pyramid::new(&flat, 3), Pyramid::new(&flat, 3));
+        let neutral = points(&[
+            (fp(3, 11), Vec2::new(40.0, 60.0)),
+            (fp(3, 12), Vec2::new(80.0, 60.0)),
+            (fp(4, 1), Vec2::new(60.0, 40.0)),
+        ]);
+        let current = points(&[(fp(4, 1), Vec2::new(61.0, 41.0))]);
+        let (out, report) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions::default());
+        assert!(report.tracked.is_empty());
+        assert_eq!(out.get(fp(4, 1)), Some(Vec2::new(61.0, 41.0)));
+    }
+
+    #[test]
+    fn a_rotated_and_scaled_face_is_tracked_through_the_warp() {
+        // Current = neutral rotated by 0.1 rad and scaled 1.1 about (100, 100), then the brow
+        // patch moved by a further (0, -5) in the current picture.
+        let centre = Vec2::new(100.0, 100.0);
+        let m = Mat2::from_angle(0.1) * 1.1;
+        let to_current = Affine2::from_mat2_translation(m, centre - m * centre);
+        let extra = Vec2::new(0.0, -5.0);
+        let src = blobs(200, 200, Vec2::ZERO);
+        let cur = RgbImage::from_fn(200, 200, |x, y| {
+            let q = to_current.inverse().transform_point2(Vec2::new(x as f32, y as f32) - extra);
+            let g = Grey::from_rgb(&src);
+            let v = g.sample(q).unwrap_or(0.0) as u8;
+            image::Rgb([v, v, v])
+        });
+        let brow = Vec2::new(100.0, 80.0);
+        let neutral =
+            points(&[(fp(3, 11), Vec2::new(80.0, 100.0)), (fp(3, 12), Vec2::new(120.0, 100.0)), (fp(4, 1), brow)]);
+        let truth = to_current.transform_point2(brow) + extra;
+        let current = points(&[(fp(4, 1), to_current.transform_point2(brow))]);
+        let (out, report) = refine_points(
+            &Pyramid::new(&src, 3),
+            &neutral,
+            &Pyramid::new(&cur, 3),
+            &current,
+            to_current.inverse(),
+            &RefineOptions::default(),
+        );
+        assert_eq!(report.tracked.len(), 1, "{report:?}");
+        assert!(out.get(fp(4, 1)).unwrap().distance(truth) < 0.3);
+    }
+}
