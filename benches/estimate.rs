@@ -10,7 +10,8 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fba::estimate::iris::IrisModel;
 use fba::estimate::mesh::FaceMesh;
 use fba::estimate::model::ModelPaths;
-use fba::estimate::sequence::{frame_faps, photo_points, SequenceOptions};
+use fba::estimate::refine::RefineOptions;
+use fba::estimate::sequence::{frame_faps, photo_points, Refiner, SequenceOptions};
 use fba::estimate::{Estimator, EstimatorOptions, Method};
 
 mod common;
@@ -70,6 +71,19 @@ fn bench(c: &mut Criterion) {
     let landmarks = mesh.run(&img, &det).expect("mesh");
     let iris = IrisModel::new(&ModelPaths::default()).expect("iris model");
     cpu(c, "stage_iris_both_eyes_cpu", || iris.run(&img, &landmarks).expect("iris"));
+    // Patch tracking against a neutral photo (`fba estimate --neutral`): the current photo is
+    // the neutral one moved by (3, -2) px; the pyramid of the current photo is built per call.
+    let est = Estimator::new(EstimatorOptions::default()).expect("models");
+    let neutral = photo_points(&est, "neutral", &img, &est.locate(&img, None).expect("face"));
+    let moved =
+        image::RgbImage::from_fn(640, 480, |x, y| *img.get_pixel(x.saturating_sub(3).min(639), (y + 2).min(479)));
+    let current = photo_points(&est, "moved", &moved, &est.locate(&moved, None).expect("face"));
+    let refiner = Refiner::new(&img, &neutral.points, opts.registration, RefineOptions::default());
+    cpu(c, "stage_refine_640x480_cpu", || {
+        let mut p = current.clone();
+        refiner.refine(&mut p, &moved);
+        p
+    });
 }
 
 criterion_group! {
