@@ -44,6 +44,9 @@ pub struct RefineOptions {
     pub min_correlation: f32,
     /// Largest distance (pixels) between the neutral point and where tracking back lands.
     pub max_round_trip: f32,
+    /// How much better the match at the tracked position must correlate than at the
+    /// landmark's position for the point to move.
+    pub min_correlation_gain: f32,
     /// A patch whose weaker gradient direction carries less than this fraction of the
     /// stronger one's energy is an edge: only the motion across it is measured.
     pub min_eigen_ratio: f32,
@@ -57,6 +60,7 @@ impl Default for RefineOptions {
             iterations: 30,
             min_correlation: 0.8,
             max_round_trip: 1.0,
+            min_correlation_gain: 0.02,
             min_eigen_ratio: 0.15,
         }
     }
@@ -80,6 +84,8 @@ pub struct Grey {
 }
 
 impl Grey {
+    const EMPTY: Grey = Grey { width: 0, height: 0, data: Vec::new() };
+
     /// Luma of an RGB picture (BT.601 weights).
     pub fn from_rgb(img: &RgbImage) -> Grey {
         let data =
@@ -302,6 +308,24 @@ pub fn refine_points(
         if corr < opts.min_correlation {
             report.kept.push((id, format!("correlation {corr:.2} < {:.2}", opts.min_correlation)));
             continue;
+        }
+        // Moving the point must be supported by the picture: the match at the tracked place
+        // must be clearly better than at the landmark's (smooth shading matches about as well
+        // anywhere, and is no evidence of motion).
+        if q.distance(start) > 0.5 {
+            let at_start = correlation(
+                neutral_pyramid.0.first().unwrap_or(&Grey::EMPTY),
+                current_pyramid.0.first().unwrap_or(&Grey::EMPTY),
+                to_level(p, 0),
+                to_level(start, 0),
+                linear,
+                radius.round() as i32,
+            )
+            .unwrap_or(-1.0);
+            if corr - at_start < opts.min_correlation_gain {
+                report.kept.push((id, format!("correlation {corr:.2} not clearly above the landmark's {at_start:.2}")));
+                continue;
+            }
         }
         let back = track(current_pyramid, neutral_pyramid, q, p, linear.inverse(), radius, opts);
         // On an edge only the motion across it is measured: the round trip is checked, and
