@@ -2,14 +2,20 @@
 //! renamed over the destination only when complete. On error the temporary file is removed
 //! and an existing destination is left untouched.
 //!
-//! The temporary file of `DIR/NAME` is `DIR/.NAME.fba-tmp.PID` ([`temp_path`]). A process killed
+//! The temporary file (or folder) of `DIR/NAME` is `DIR/.NAME.XXXXXX.fba-tmp`, made by the
+//! `tempfile` crate (`XXXXXX`: random, created exclusively, so two writers never share one).
+//! Its writer holds an exclusive lock on it ([`std::fs::File::lock`]) for as long as it runs;
+//! the operating system drops that lock when the process ends, however it ends. A process killed
 //! by a signal that runs no destructors (SIGKILL; also SIGTERM/SIGINT, which `fba` does not
-//! catch) leaves it behind, beside the intact destination (KF-io-1); the next atomic write to
-//! the same destination removes such files whose process is gone (on systems with `/proc`).
+//! catch) leaves its temporary file behind, beside the intact destination (KF-io-1); the next
+//! atomic write to the same destination removes such files whose lock is free
+//! ([`remove_stale_temps`]), and keeps those another live writer holds.
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+
+use tempfile::{NamedTempFile, TempDir};
 
 /// An I/O failure with the path it concerns.
 #[derive(Debug, thiserror::Error)]
@@ -36,73 +42,161 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, IoError> {
     fs::read(path).map_err(|e| IoError::new(path, "cannot read", e))
 }
 
-/// A file being written atomically. Dropped without `commit`, it removes its temporary file.
-pub struct AtomicFile {
-    dest: PathBuf,
-    temp: PathBuf,
-    writer: Option<BufWriter<File>>,
-}
+/// Suffix of every temporary file and folder (`.NAME.XXXXXX.fba-tmp`).
+pub const TEMP_SUFFIX: &str = ".fba-tmp";
+/// Number of random characters between `.NAME.` and [`TEMP_SUFFIX`].
+pub const TEMP_RANDOM_LEN: usize = 6;
+/// How often a new temporary name is tried when a stale-file cleanup of another process
+/// removed the one just made (a few microseconds' window; see [`temp_file`]).
+const TEMP_ATTEMPTS: usize = 8;
 
-/// Marker in the name of every temporary file (`.NAME.fba-tmp.PID`).
-pub const TEMP_MARKER: &str = ".fba-tmp.";
-
-fn dir_and_name(dest: &Path) -> (PathBuf, String) {
+/// The folder a destination lives in and the prefix (`.NAME.`) of its temporary names.
+fn dir_and_prefix(dest: &Path) -> (PathBuf, String) {
     let dir = match dest.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
     let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-    (dir, name)
+    (dir, format!(".{name}."))
 }
 
-/// The temporary file process `pid` writes `dest` through: `DIR/.NAME.fba-tmp.PID`.
-pub fn temp_path(dest: &Path, pid: u32) -> PathBuf {
-    let (dir, name) = dir_and_name(dest);
-    dir.join(format!(".{name}{TEMP_MARKER}{pid}"))
+/// Whether `file_name` is the name of a temporary file or folder of `dest`
+/// (`.NAME.XXXXXX.fba-tmp`).
+pub fn is_temp_of(dest: &Path, file_name: &str) -> bool {
+    let (_, prefix) = dir_and_prefix(dest);
+    file_name
+        .strip_prefix(prefix.as_str())
+        .and_then(|rest| rest.strip_suffix(TEMP_SUFFIX))
+        .is_some_and(|random| random.len() == TEMP_RANDOM_LEN && random.bytes().all(|b| b.is_ascii_alphanumeric()))
 }
 
-/// Whether process `pid` is known to be gone (`None`: cannot tell, no `/proc`).
-fn process_gone(pid: u32) -> Option<bool> {
-    let proc = Path::new("/proc");
-    if !proc.join("self").exists() {
-        return None;
+fn builder(prefix: &str) -> tempfile::Builder<'_, 'static> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(prefix).suffix(TEMP_SUFFIX).rand_bytes(TEMP_RANDOM_LEN);
+    b
+}
+
+/// Whether the file behind `lock` is still the one at `path` (a stale-file cleanup of another
+/// process may have removed it between its creation and our lock).
+#[cfg(unix)]
+fn still_linked(path: &Path, lock: &File) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (fs::symlink_metadata(path), lock.metadata()) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
     }
-    Some(!proc.join(pid.to_string()).exists())
 }
 
-/// Remove the temporary files of `dest` left by processes that are gone (killed before they
-/// could clean up). Files of live processes (another `fba` writing the same output) and of
-/// unknown state are kept. Returns the files removed.
+#[cfg(not(unix))]
+fn still_linked(path: &Path, _lock: &File) -> bool {
+    path.exists()
+}
+
+/// Create, lock and check one temporary entry, retrying when a concurrent cleanup removed it.
+/// `make` creates the entry (with the handle that holds its lock, `file_of`).
+fn create_locked<T>(
+    dest: &Path,
+    make: impl Fn(&tempfile::Builder<'_, 'static>, &Path) -> io::Result<T>,
+    file_of: impl Fn(&T) -> (&File, &Path),
+) -> Result<T, IoError> {
+    remove_stale_temps(dest);
+    let (dir, prefix) = dir_and_prefix(dest);
+    let b = builder(&prefix);
+    let mut last = None;
+    for _ in 0..TEMP_ATTEMPTS {
+        let entry = make(&b, &dir).map_err(|e| IoError::new(&dir.join(&prefix), "cannot create temporary file", e))?;
+        let (file, path) = file_of(&entry);
+        // Blocking: a cleanup that saw the entry unlocked holds the lock only while it removes it.
+        file.lock().map_err(|e| IoError::new(path, "cannot lock temporary file", e))?;
+        if still_linked(path, file) {
+            return Ok(entry);
+        }
+        last = Some(path.to_path_buf());
+    }
+    let path = last.unwrap_or(dir);
+    Err(IoError::new(&path, "cannot create temporary file", io::Error::other("removed by another process")))
+}
+
+/// A new temporary file for `dest`, locked for as long as it is open, after removing the
+/// stale ones ([`remove_stale_temps`]). Dropped, it is removed; `persist` renames it.
+pub fn temp_file(dest: &Path) -> Result<NamedTempFile, IoError> {
+    create_locked(dest, |b, dir| b.tempfile_in(dir), |f: &NamedTempFile| (f.as_file(), f.path()))
+}
+
+/// A temporary folder being filled, locked through `lock` for as long as it lives.
+pub struct TempFolder {
+    /// The folder; dropped, it is removed with its contents.
+    pub dir: TempDir,
+    /// The open folder that holds the lock.
+    pub lock: File,
+}
+
+/// A new temporary folder for `dest` (keep it for as long as the folder is being filled),
+/// after removing the stale ones.
+pub fn temp_folder(dest: &Path) -> Result<TempFolder, IoError> {
+    create_locked(
+        dest,
+        |b, dir| {
+            let dir = b.tempdir_in(dir)?;
+            let lock = File::open(dir.path())?;
+            Ok(TempFolder { dir, lock })
+        },
+        |t: &TempFolder| (&t.lock, t.dir.path()),
+    )
+}
+
+/// Remove the temporary files and folders of `dest` that no live writer holds (left by a
+/// killed process). Those whose lock is held (another `fba` writing the same output) and
+/// those that cannot be opened or locked are kept. Returns the entries removed.
 pub fn remove_stale_temps(dest: &Path) -> Vec<PathBuf> {
-    let (dir, name) = dir_and_name(dest);
-    let prefix = format!(".{name}{TEMP_MARKER}");
+    let (dir, _) = dir_and_prefix(dest);
     let mut removed = Vec::new();
     let Ok(entries) = fs::read_dir(&dir) else { return removed };
     for entry in entries.flatten() {
-        let file_name = entry.file_name();
-        let Some(pid) = file_name.to_str().and_then(|f| f.strip_prefix(&prefix)).and_then(|p| p.parse::<u32>().ok())
-        else {
+        if !entry.file_name().to_str().is_some_and(|n| is_temp_of(dest, n)) {
+            continue;
+        }
+        let Ok(kind) = entry.file_type() else { continue };
+        let path = entry.path();
+        let Ok(handle) = File::open(&path) else { continue };
+        // Free lock: its writer is gone. Held (`WouldBlock`) or unsupported: keep it.
+        if handle.try_lock().is_err() {
+            continue;
+        }
+        let gone = if kind.is_dir() {
+            fs::remove_dir_all(&path)
+        } else if kind.is_file() {
+            fs::remove_file(&path)
+        } else {
             continue;
         };
-        if pid != std::process::id() && process_gone(pid) == Some(true) && entry.file_type().is_ok_and(|t| t.is_file())
-        {
-            let path = entry.path();
-            if fs::remove_file(&path).is_ok() {
-                removed.push(path);
-            }
+        if gone.is_ok() {
+            removed.push(path);
         }
     }
     removed
 }
 
+/// A file being written atomically. Dropped without `commit`, it removes its temporary file.
+pub struct AtomicFile {
+    dest: PathBuf,
+    temp: PathBuf,
+    writer: Option<BufWriter<NamedTempFile>>,
+    /// Synced and waiting for its rename ([`OutputSet`]).
+    synced: Option<NamedTempFile>,
+}
+
 impl AtomicFile {
-    /// Create the temporary file beside `dest` ([`temp_path`]), after removing stale ones
-    /// ([`remove_stale_temps`]).
+    /// Create the temporary file beside `dest` ([`temp_file`]).
     pub fn create(dest: &Path) -> Result<AtomicFile, IoError> {
-        remove_stale_temps(dest);
-        let temp = temp_path(dest, std::process::id());
-        let file = File::create(&temp).map_err(|e| IoError::new(&temp, "cannot create temporary file", e))?;
-        Ok(AtomicFile { dest: dest.to_path_buf(), temp, writer: Some(BufWriter::new(file)) })
+        let file = temp_file(dest)?;
+        let temp = file.path().to_path_buf();
+        Ok(AtomicFile { dest: dest.to_path_buf(), temp, writer: Some(BufWriter::new(file)), synced: None })
+    }
+
+    /// The temporary file being written.
+    pub fn temp_path(&self) -> &Path {
+        &self.temp
     }
 
     /// Flush, sync and rename over the destination.
@@ -115,16 +209,21 @@ impl AtomicFile {
     fn sync(&mut self) -> Result<(), IoError> {
         if let Some(w) = self.writer.take() {
             let file = w.into_inner().map_err(|e| IoError::new(&self.temp, "cannot write", e.into_error()))?;
-            file.sync_all().map_err(|e| IoError::new(&self.temp, "cannot sync", e))?;
+            file.as_file().sync_all().map_err(|e| IoError::new(&self.temp, "cannot sync", e))?;
+            self.synced = Some(file);
         }
         Ok(())
     }
 
     /// Rename the synced temporary file over the destination.
     fn rename(mut self) -> Result<(), IoError> {
-        fs::rename(&self.temp, &self.dest).map_err(|e| IoError::new(&self.dest, "cannot replace", e))?;
-        self.temp = PathBuf::new();
-        Ok(())
+        match self.synced.take() {
+            Some(file) => {
+                file.persist(&self.dest).map_err(|e| IoError::new(&self.dest, "cannot replace", e.error))?;
+                Ok(())
+            }
+            None => Err(IoError::new(&self.dest, "cannot replace", io::Error::other("temporary file not synced"))),
+        }
     }
 }
 
@@ -140,15 +239,6 @@ impl Write for AtomicFile {
         match self.writer.as_mut() {
             Some(w) => w.flush(),
             None => Ok(()),
-        }
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if !self.temp.as_os_str().is_empty() {
-            self.writer.take();
-            let _ = fs::remove_file(&self.temp);
         }
     }
 }
@@ -257,30 +347,55 @@ mod tests {
 
     #[test]
     fn temp_files_have_a_recognisable_name() {
-        let t = temp_path(Path::new("out/a.fba"), 42);
-        assert_eq!(t, Path::new("out/.a.fba.fba-tmp.42"));
-        assert_eq!(temp_path(Path::new("a.fap"), 7), Path::new("./.a.fap.fba-tmp.7"));
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("a.fba");
+        let f = AtomicFile::create(&dest).unwrap();
+        let name = f.temp_path().file_name().unwrap().to_str().unwrap().to_string();
+        assert_eq!(f.temp_path().parent(), Some(dir.path()));
+        assert!(name.starts_with(".a.fba.") && name.ends_with(".fba-tmp"), "{name}");
+        assert!(is_temp_of(&dest, &name), "{name}");
+        assert!(!is_temp_of(&dir.path().join("b.fba"), &name));
+        assert!(is_temp_of(Path::new("a.fap"), ".a.fap.x1Y2z3.fba-tmp"));
+        assert!(!is_temp_of(Path::new("a.fap"), ".a.fap.x1Y2z.fba-tmp"), "random part too short");
+        assert!(!is_temp_of(Path::new("a.fap"), ".a.fap.x1Y2z3.fba-tmp.old"));
+        assert!(!is_temp_of(Path::new("a.fap"), "a.fap"));
+        // Two writers of one output never share a temporary file.
+        let g = AtomicFile::create(&dest).unwrap();
+        assert_ne!(f.temp_path(), g.temp_path());
     }
 
     #[test]
-    fn stale_temps_of_dead_processes_are_removed_on_the_next_write() {
-        if process_gone(1).is_none() {
-            return; // no /proc: the cleanup is documented as Linux-only
-        }
+    fn stale_temps_without_a_writer_are_removed_on_the_next_write() {
         let dir = tempfile::tempdir().unwrap();
         let dest = dir.path().join("out.fap");
-        // A PID above the kernel's maximum (2^22) is never alive.
-        let dead = temp_path(&dest, 4_194_304 + 17);
-        // PID 1 is always alive: its file (another writer) must stay.
-        let live = temp_path(&dest, 1);
-        // A temp of another output stays too.
-        let other = temp_path(&dir.path().join("other.fap"), 4_194_304 + 17);
-        for p in [&dead, &live, &other] {
+        // What a killed writer leaves: a file and a folder nobody holds a lock on.
+        let dead = dir.path().join(".out.fap.dead01.fba-tmp");
+        fs::write(&dead, b"partial").unwrap();
+        let dead_folder = dir.path().join(".out.fap.dead02.fba-tmp");
+        fs::create_dir(&dead_folder).unwrap();
+        fs::write(dead_folder.join("frame_00000.png"), b"partial").unwrap();
+        // A live writer of the same output (file and folder): their temporaries must stay.
+        let mut live = AtomicFile::create(&dest).unwrap();
+        live.write_all(b"in progress").unwrap();
+        let live_folder = temp_folder(&dest).unwrap();
+        // Temporaries of another output, and a name that only looks alike, stay too.
+        let other = dir.path().join(".other.fap.dead03.fba-tmp");
+        let alike = dir.path().join(".out.fap.dead04.fba-tmp.old");
+        for p in [&other, &alike] {
             fs::write(p, b"partial").unwrap();
         }
         write_atomic(&dest, b"new").unwrap();
         assert_eq!(fs::read(&dest).unwrap(), b"new");
-        assert!(!dead.exists(), "stale temp of a dead process kept");
-        assert!(live.exists() && other.exists(), "temp of a live process or another output removed");
+        assert!(!dead.exists() && !dead_folder.exists(), "stale temporaries of a dead writer kept");
+        assert!(live.temp_path().exists(), "temporary file of a live writer removed");
+        assert!(live_folder.dir.path().exists(), "temporary folder of a live writer removed");
+        assert!(other.exists() && alike.exists(), "temporary of another output removed");
+        // The live writer still finishes.
+        live.commit().unwrap();
+        assert_eq!(fs::read(&dest).unwrap(), b"in progress");
+        drop(live_folder);
+        let mut left: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        left.sort();
+        assert_eq!(left, [".other.fap.dead03.fba-tmp", ".out.fap.dead04.fba-tmp.old", "out.fap"]);
     }
 }

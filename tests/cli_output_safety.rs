@@ -252,10 +252,11 @@ fn killed_play_leaves_the_existing_output_untouched() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let temp = fba::io::temp_path(&b.out, child.id());
+    let temps =
+        || -> Vec<String> { files_in(b.dir.path()).into_iter().filter(|f| fba::io::is_temp_of(&b.out, f)).collect() };
     let start = std::time::Instant::now();
     let mut exited = None;
-    while !temp.exists() {
+    while temps().is_empty() {
         exited = child.try_wait().unwrap();
         if exited.is_some() || start.elapsed() > std::time::Duration::from_secs(120) {
             break;
@@ -263,25 +264,25 @@ fn killed_play_leaves_the_existing_output_untouched() {
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     assert!(exited.is_none(), "play ended ({exited:?}) before its temporary file appeared");
-    assert!(temp.exists(), "no temporary file {} after 120 s", temp.display());
+    let seen = temps();
+    assert_eq!(seen.len(), 1, "no single temporary file after 120 s: {seen:?}");
+    let temp = b.dir.path().join(&seen[0]);
     // Let it write a few batches of frames into the temporary file, then kill it.
     std::thread::sleep(std::time::Duration::from_millis(300));
     child.kill().unwrap();
     let status = child.wait().unwrap();
     assert!(!status.success(), "play finished before the kill: make the input longer");
     assert_eq!(std::fs::read(&b.out).unwrap(), PRECIOUS, "killed play changed the existing output");
-    // KF-io-1: the temporary file stays (no destructor runs on SIGKILL), under its documented name.
-    let left = files_in(b.dir.path());
-    let temp_name = temp.file_name().unwrap().to_string_lossy().into_owned();
-    assert!(left.contains(&temp_name), "{left:?}");
-    assert!(temp_name.starts_with(".out.gif.fba-tmp."), "{temp_name}");
+    // KF-io-1: the temporary file stays (no destructor runs on SIGKILL), under its documented
+    // name `.NAME.XXXXXX.fba-tmp`.
+    assert!(temp.exists(), "{:?}", files_in(b.dir.path()));
+    assert!(seen[0].starts_with(".out.gif.") && seen[0].ends_with(".fba-tmp"), "{}", seen[0]);
     // The next write to the same output cleans it up.
     let (ok, after, err) = b.run(&["play", "{a.wrl}", "{short.fap}", "--size", "32x24", "-q", "-o", "{out}"]);
     assert!(ok, "{err}");
     assert!(after.starts_with(b"GIF89a"), "output not replaced by a GIF");
-    if Path::new("/proc/self").exists() {
-        assert!(!temp.exists(), "stale temporary file of the killed run kept");
-    }
+    assert!(!temp.exists(), "stale temporary file of the killed run kept");
+    assert!(temps().is_empty(), "{:?}", files_in(b.dir.path()));
 }
 
 /// A command with two outputs writes both or neither: `fba decode -o OUT.fap --bap B.bap`

@@ -164,7 +164,7 @@ fn kill_encode_midway() -> (Vec<u8>, Vec<String>, bool) {
 fn wait_for_temp(dir: &Path, child: &mut std::process::Child) -> bool {
     // Polls the folder until the temporary file shows up or the child exits.
     loop {
-        if files_in(dir).iter().any(|f| f.contains(fba::io::TEMP_MARKER)) {
+        if files_in(dir).iter().any(|f| f.ends_with(fba::io::TEMP_SUFFIX)) {
             return true;
         }
         if child.try_wait().ok().flatten().is_some() {
@@ -192,22 +192,39 @@ fn killed_encode_leaves_output_whole() {
 }
 
 /// KF-io-1 (tests/malformed/KNOWN_FAILURES.md): a SIGKILL between the creation of the
-/// temporary file and the rename leaves `.NAME.fba-tmp.PID` behind (no destructor runs); the
-/// next write to the same output removes it.
+/// temporary file and the rename leaves `.NAME.XXXXXX.fba-tmp` behind (no destructor runs, the
+/// lock its writer held is gone with the process); the next write to the same output removes it.
 #[test]
 fn killed_encode_temp_file_is_removed_by_the_next_write() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("long.fba");
     let inp = dir.path().join("in.fap");
     std::fs::write(&inp, small_fap()).unwrap();
-    // What a killed writer leaves: its temporary file, under a PID that no longer runs.
-    let dead = fba::io::temp_path(&out, 4_194_304 + 99);
+    // What a killed writer leaves: its temporary file, which no process holds locked.
+    let dead = dir.path().join(".long.fba.k1ll3d.fba-tmp");
+    assert!(fba::io::is_temp_of(&out, ".long.fba.k1ll3d.fba-tmp"));
     std::fs::write(&dead, b"partial stream").unwrap();
     std::fs::write(&out, PRECIOUS).unwrap();
     let o = fba().args(["encode", &inp.to_string_lossy(), "-o", &out.to_string_lossy()]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let files = files_in(dir.path());
-    if Path::new("/proc/self").exists() {
-        assert_eq!(files, vec!["in.fap".to_string(), "long.fba".to_string()], "stale temporary file kept");
-    }
+    assert_eq!(files, vec!["in.fap".to_string(), "long.fba".to_string()], "stale temporary file kept");
+}
+
+/// The cleanup of KF-io-1 keeps the temporary file of a writer that is still running: this
+/// test process holds one (locked) while `fba encode` writes the same output.
+#[test]
+fn temp_file_of_a_live_writer_survives_another_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("long.fba");
+    let inp = dir.path().join("in.fap");
+    std::fs::write(&inp, small_fap()).unwrap();
+    let mut live = fba::io::AtomicFile::create(&out).unwrap();
+    std::io::Write::write_all(&mut live, b"in progress").unwrap();
+    let o = fba().args(["encode", &inp.to_string_lossy(), "-o", &out.to_string_lossy()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(live.temp_path().exists(), "temporary file of a live writer removed: {:?}", files_in(dir.path()));
+    assert!(std::fs::read(&out).unwrap().starts_with(&[0, 0, 1, 0xba]), "output not written");
+    drop(live);
+    assert_eq!(files_in(dir.path()), vec!["in.fap".to_string(), "long.fba".to_string()]);
 }

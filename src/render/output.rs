@@ -221,11 +221,11 @@ impl FrameSink for PngSink {
     }
 }
 
-/// A folder filled under a temporary name and renamed into place at the end.
+/// A folder filled under a temporary name (`crate::io::temp_folder`) and renamed into place
+/// at the end.
 struct TempFolder {
     dest: PathBuf,
-    temp: PathBuf,
-    committed: bool,
+    temp: crate::io::TempFolder,
 }
 
 impl TempFolder {
@@ -234,45 +234,37 @@ impl TempFolder {
         if clean.exists() && !clean.is_dir() {
             return Err(OutputError::NotAFolder(clean));
         }
-        let name = clean.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "frames".into());
-        let parent = match clean.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let temp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
-        if temp.exists() {
-            let _ = fs::remove_dir_all(&temp);
-        }
-        fs::create_dir_all(&temp).map_err(|e| IoError::new(&temp, "cannot create temporary folder", e))?;
-        Ok(TempFolder { dest: clean, temp, committed: false })
+        let temp = crate::io::temp_folder(&clean)?;
+        Ok(TempFolder { dest: clean, temp })
+    }
+
+    /// The temporary folder being filled.
+    fn path(&self) -> &Path {
+        self.temp.dir.path()
     }
 
     /// Replace the destination: an existing folder is moved aside first and removed after.
-    fn commit(mut self) -> Result<(), OutputError> {
-        let old = self.temp.with_extension("old");
+    fn commit(self) -> Result<(), OutputError> {
+        let temp = self.temp.dir.keep();
+        let old = temp.with_extension("old");
         let had_old = self.dest.is_dir();
+        let undo = |e: std::io::Error, action| {
+            let _ = fs::remove_dir_all(&temp);
+            IoError::new(&self.dest, action, e)
+        };
         if had_old {
-            fs::rename(&self.dest, &old).map_err(|e| IoError::new(&self.dest, "cannot move aside", e))?;
+            fs::rename(&self.dest, &old).map_err(|e| undo(e, "cannot move aside"))?;
         }
-        if let Err(e) = fs::rename(&self.temp, &self.dest) {
+        if let Err(e) = fs::rename(&temp, &self.dest) {
             if had_old {
                 let _ = fs::rename(&old, &self.dest);
             }
-            return Err(IoError::new(&self.dest, "cannot replace", e).into());
+            return Err(undo(e, "cannot replace").into());
         }
-        self.committed = true;
         if had_old {
             let _ = fs::remove_dir_all(&old);
         }
         Ok(())
-    }
-}
-
-impl Drop for TempFolder {
-    fn drop(&mut self) {
-        if !self.committed {
-            let _ = fs::remove_dir_all(&self.temp);
-        }
     }
 }
 
@@ -296,7 +288,7 @@ pub fn frame_file_name(i: usize) -> String {
 impl FrameSink for PngFolderSink {
     fn push(&mut self, frame: &RgbImage) -> Result<(), OutputError> {
         check_frame(self.index, &mut self.size, frame)?;
-        let path = self.folder.temp.join(frame_file_name(self.index));
+        let path = self.folder.path().join(frame_file_name(self.index));
         let file = fs::File::create(&path).map_err(|e| IoError::new(&path, "cannot create", e))?;
         let mut w = std::io::BufWriter::new(file);
         encode_png(&path, frame, &mut w)?;
@@ -433,14 +425,14 @@ pub fn tool_available(tool: &str) -> bool {
 /// Pipes raw RGB frames into `ffmpeg`, which writes the MP4 to a temporary file.
 struct Mp4Sink {
     dest: PathBuf,
-    temp: PathBuf,
+    /// The locked temporary file (`crate::io::temp_file`) ffmpeg writes by its path.
+    temp: Option<tempfile::NamedTempFile>,
     fps: f64,
     child: Option<Child>,
     stdin: Option<ChildStdin>,
     stderr: Option<std::thread::JoinHandle<String>>,
     size: Option<(u32, u32)>,
     index: usize,
-    committed: bool,
 }
 
 impl Mp4Sink {
@@ -448,22 +440,21 @@ impl Mp4Sink {
         if !tool_available(FFMPEG) {
             return Err(OutputError::ToolMissing { tool: FFMPEG, purpose: "MP4 output" });
         }
-        let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out.mp4".into());
-        let temp = dest.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+        let temp = crate::io::temp_file(dest)?;
         Ok(Mp4Sink {
             dest: dest.to_path_buf(),
-            temp,
+            temp: Some(temp),
             fps,
             child: None,
             stdin: None,
             stderr: None,
             size: None,
             index: 0,
-            committed: false,
         })
     }
 
     fn spawn(&mut self, width: u32, height: u32) -> Result<(), OutputError> {
+        let temp = self.temp.as_ref().map(|t| t.path().to_path_buf()).unwrap_or_default();
         let mut child = Command::new(FFMPEG)
             .args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"])
             .args(["-f", "rawvideo", "-pix_fmt", "rgb24", "-s", &format!("{width}x{height}")])
@@ -471,7 +462,7 @@ impl Mp4Sink {
             // yuv420p (what players expect) needs even sides.
             .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p", "-movflags", "+faststart"])
             .args(["-f", "mp4"])
-            .arg(&self.temp)
+            .arg(&temp)
             .stdin(Stdio::piped())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
@@ -534,8 +525,9 @@ impl FrameSink for Mp4Sink {
             return Err(OutputError::NoFrames(self.dest.clone()));
         }
         self.wait()?;
-        fs::rename(&self.temp, &self.dest).map_err(|e| IoError::new(&self.dest, "cannot replace", e))?;
-        self.committed = true;
+        if let Some(temp) = self.temp.take() {
+            temp.persist(&self.dest).map_err(|e| IoError::new(&self.dest, "cannot replace", e.error))?;
+        }
         Ok(())
     }
 }
@@ -547,9 +539,7 @@ impl Drop for Mp4Sink {
             let _ = c.kill();
             let _ = c.wait();
         }
-        if !self.committed {
-            let _ = fs::remove_file(&self.temp);
-        }
+        // An unfinished temporary file is removed when `temp` drops.
     }
 }
 
