@@ -43,6 +43,8 @@ pub struct DemoOptions {
     pub hold_frames: u32,
     /// Animation frame rate.
     pub fps: f64,
+    /// Bounds of the VRML97 parser for the sample avatars.
+    pub vrml_limits: crate::vrml::ParseLimits,
 }
 
 impl Default for DemoOptions {
@@ -55,6 +57,7 @@ impl Default for DemoOptions {
             ramp_frames: 12,
             hold_frames: 10,
             fps: 25.0,
+            vrml_limits: crate::vrml::ParseLimits::BUILT_IN,
         }
     }
 }
@@ -187,7 +190,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     // 2. Intermediate expressions: neutral -> expression -> neutral, each FAP within the
     // human's tables (beyond their outer borders the engine extrapolates the face units).
     let t = Instant::now();
-    let avatar = Avatar::load(&human_path)?;
+    let avatar = Avatar::load_with(&human_path, &opts.vrml_limits)?;
     let (expression, limited) = clamp_to_tables(&expression, &avatar);
     let animation = expression_animation(&expression, opts);
     write_fap_file(out("expression.fap"), &animation)?;
@@ -259,7 +262,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
         t,
     ));
     let t = Instant::now();
-    let mask = Avatar::load(&avatar_path)?;
+    let mask = Avatar::load_with(&avatar_path, &opts.vrml_limits)?;
     let outer = outer_lips_only(&decoded_seq);
     play(&mask, &outer, &OutputKind::from_path(&out("mask_expression.gif"))?, &play_opts, &mut |_, _| {})?;
     play(&mask, &outer, &OutputKind::from_path(&out("mask_expression_peak.png"))?, &peak, &mut |_, _| {})?;

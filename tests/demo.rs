@@ -13,6 +13,7 @@ fn demo_runs_the_whole_pipeline() {
         ramp_frames: 3,
         hold_frames: 1,
         fps: 25.0,
+        ..DemoOptions::default()
     };
     let report = run(&opts, &mut |_, _| {}).unwrap();
     assert_eq!(report.steps.len(), 6);

@@ -143,6 +143,17 @@ fn vrml_limit_flags_apply_to_every_command() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("deep.wrl") && err.contains("nesting depth 8") && err.contains("--max-vrml-depth"), "{err}");
+    // The CLI passes the same limits to the avatar readers of the other commands.
+    let posed = dir.path().join("posed.obj");
+    for cmd in [
+        vec!["deform", deep.to_str().unwrap(), "--fap", "3=100", "-o", posed.to_str().unwrap()],
+        vec!["rig", deep.to_str().unwrap(), "-o", posed.to_str().unwrap()],
+    ] {
+        let out = fba().args(&cmd).args(["--max-vrml-depth", "8"]).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains("nesting depth 8"), "{cmd:?}: {err}");
+        assert!(!posed.exists());
+    }
     // Raised, the same file parses (it has no face, which inspect reports without failing
     // on the depth).
     let out = fba().args(["--max-vrml-depth", "50", "inspect", deep.to_str().unwrap()]).output().unwrap();

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use crate::bap::file::read_bap_file;
-use crate::fap::file::read_fap_file;
+use crate::bap::file::read_bap_file_with;
+use crate::fap::file::read_fap_file_with;
 use crate::stream::compare::{compare_baps, compare_faps, Comparison};
 
 /// Append a line to the output buffer.
@@ -43,17 +43,22 @@ fn is_bap(p: &Path) -> bool {
     p.extension().is_some_and(|e| e.eq_ignore_ascii_case("bap"))
 }
 
-fn load(args: &CompareArgs) -> Result<Comparison, Box<dyn std::error::Error>> {
+fn load(args: &CompareArgs, limits: &super::limits::InputLimits) -> Result<Comparison, Box<dyn std::error::Error>> {
+    let o = limits.read_options();
     match (is_bap(&args.a), is_bap(&args.b)) {
-        (true, true) => Ok(compare_baps(&read_bap_file(&args.a)?.sequence, &read_bap_file(&args.b)?.sequence)),
-        (false, false) => Ok(compare_faps(&read_fap_file(&args.a)?.sequence, &read_fap_file(&args.b)?.sequence)),
+        (true, true) => {
+            Ok(compare_baps(&read_bap_file_with(&args.a, &o)?.sequence, &read_bap_file_with(&args.b, &o)?.sequence))
+        }
+        (false, false) => {
+            Ok(compare_faps(&read_fap_file_with(&args.a, &o)?.sequence, &read_fap_file_with(&args.b, &o)?.sequence))
+        }
         _ => Err("cannot compare a .bap file with a .fap file".into()),
     }
 }
 
 /// Run `fba compare`.
-pub fn run(args: CompareArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
-    let c = match load(&args) {
+pub fn run(args: CompareArgs, limits: &super::limits::InputLimits) -> Result<ExitCode, Box<dyn std::error::Error>> {
+    let c = match load(&args, limits) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("fba: error: {e}");

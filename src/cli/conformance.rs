@@ -111,13 +111,19 @@ fn work_dir(given: &Option<PathBuf>) -> (PathBuf, bool) {
     }
 }
 
-fn options(c: &Common, tolerance: u64) -> Result<(RunOptions, bool), String> {
+fn options(c: &Common, tolerance: u64, limits: &super::limits::InputLimits) -> Result<(RunOptions, bool), String> {
     if !(c.timeout > 0.0 && c.timeout.is_finite()) {
         return Err(format!("--timeout {} must be a positive number of seconds", c.timeout));
     }
     let (work_dir, remove) = work_dir(&c.work);
     std::fs::create_dir_all(&work_dir).map_err(|e| format!("creating {}: {e}", work_dir.display()))?;
-    let opts = RunOptions { timeout: Duration::from_secs_f64(c.timeout), jobs: c.jobs.max(1), tolerance, work_dir };
+    let opts = RunOptions {
+        timeout: Duration::from_secs_f64(c.timeout),
+        jobs: c.jobs.max(1),
+        tolerance,
+        work_dir,
+        limits: limits.params,
+    };
     Ok((opts, remove))
 }
 
@@ -154,7 +160,7 @@ fn display(p: &Path) -> String {
 }
 
 /// Run `fba conformance`.
-pub fn run(a: ConformanceArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run(a: ConformanceArgs, limits: &super::limits::InputLimits) -> Result<ExitCode, Box<dyn std::error::Error>> {
     match a.side {
         Side::Decoder(d) => {
             let template = match Template::parse(&d.common.run) {
@@ -169,7 +175,7 @@ pub fn run(a: ConformanceArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
                 Ok(s) => s,
                 Err(e) => return Ok(usage_error(e)),
             };
-            let (opts, remove) = match options(&d.common, d.tolerance) {
+            let (opts, remove) = match options(&d.common, d.tolerance, limits) {
                 Ok(o) => o,
                 Err(e) => return Ok(usage_error(e)),
             };
@@ -190,7 +196,7 @@ pub fn run(a: ConformanceArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
                 Ok(s) => s,
                 Err(err) => return Ok(usage_error(err)),
             };
-            let (opts, remove) = match options(&e.common, 0) {
+            let (opts, remove) = match options(&e.common, 0, limits) {
                 Ok(o) => o,
                 Err(err) => return Ok(usage_error(err)),
             };

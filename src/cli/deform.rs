@@ -43,11 +43,11 @@ fn parse_fap(arg: &str) -> Result<(u8, i32), String> {
     Ok((number, value))
 }
 
-fn frame_of(args: &DeformArgs) -> Result<FapFrame, Box<dyn std::error::Error>> {
+fn frame_of(args: &DeformArgs, limits: &super::limits::InputLimits) -> Result<FapFrame, Box<dyn std::error::Error>> {
     if let Some(spec) = &args.frame {
         let (file, k) = spec.rsplit_once(':').ok_or_else(|| format!("--frame {spec:?}: expected FILE.fap:K"))?;
         let k: u32 = k.parse().map_err(|_| format!("--frame {spec:?}: frame number {k:?} is not an integer"))?;
-        let fapfile = crate::fap::file::read_fap_file(file)?;
+        let fapfile = crate::fap::file::read_fap_file_with(file, &limits.read_options())?;
         let frames = &fapfile.sequence.frames;
         return frames.iter().find(|f| f.number == k).cloned().ok_or_else(|| {
             let range = match (frames.first(), frames.last()) {
@@ -70,9 +70,9 @@ fn is_ext(p: &Path, ext: &str) -> bool {
 }
 
 /// Run the command.
-pub fn run(args: &DeformArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let frame = frame_of(args)?;
-    let avatar = Avatar::load(&args.avatar)?;
+pub fn run(args: &DeformArgs, limits: &super::limits::InputLimits) -> Result<(), Box<dyn std::error::Error>> {
+    let frame = frame_of(args, limits)?;
+    let avatar = Avatar::load_with(&args.avatar, &limits.vrml)?;
     if is_ext(&args.output, "wrl") {
         let deformed = animate::deform_avatar(&avatar, &frame, Options::default())?;
         crate::io::write_atomic(&args.output, crate::face::write::avatar_to_vrml(&deformed).as_bytes())?;

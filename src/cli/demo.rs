@@ -23,9 +23,16 @@ pub struct DemoArgs {
 }
 
 /// Run `fba demo`.
-pub fn run_cli(args: DemoArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run_cli(args: DemoArgs, limits: &super::limits::InputLimits) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let (width, height) = crate::render::parse_size(&args.size)?;
-    let opts = DemoOptions { samples: args.samples, out_dir: args.output, width, height, ..DemoOptions::default() };
+    let opts = DemoOptions {
+        samples: args.samples,
+        out_dir: args.output,
+        width,
+        height,
+        vrml_limits: limits.vrml,
+        ..DemoOptions::default()
+    };
     let mut bar = super::play::Bar::new("rendering", args.quiet);
     let started = std::time::Instant::now();
     let report = run(&opts, &mut |done, total| bar.update(done, total))?;

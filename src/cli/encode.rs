@@ -86,10 +86,10 @@ pub enum HazardsArg {
 }
 
 /// Run `fba encode`.
-pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run(a: EncodeArgs, limits: &super::limits::InputLimits) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let face = match &a.input {
         Some(p) => {
-            let file = crate::fap::file::read_fap_file(p)?;
+            let file = crate::fap::file::read_fap_file_with(p, &limits.read_options())?;
             for w in &file.warnings {
                 eprintln!("fba: warning: {}: {w}", p.display());
             }
@@ -99,7 +99,7 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     };
     let body = match &a.bap {
         Some(p) => {
-            let file = crate::bap::file::read_bap_file(p)?;
+            let file = crate::bap::file::read_bap_file_with(p, &limits.read_options())?;
             for w in &file.warnings {
                 eprintln!("fba: warning: {}: {w}", p.display());
             }
@@ -122,7 +122,7 @@ pub fn run(a: EncodeArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let settings = settings(&a)?;
     let enc = match &a.epf {
         Some(p) => {
-            let epf = crate::stream::epf::read_epf_file(p)?;
+            let epf = crate::stream::epf::read_epf_file_with(p, &limits.epf_options())?;
             for w in &epf.warnings {
                 eprintln!("fba: warning: {}: {w}", p.display());
             }

@@ -31,12 +31,12 @@ pub struct EvalSynthesisArgs {
 }
 
 /// Run it.
-pub fn run(a: EvalSynthesisArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run(a: EvalSynthesisArgs, limits: &super::limits::InputLimits) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let cases = match &a.set {
         Some(p) => set::read(p)?,
         None => set::builtin(),
     };
-    let avatar = load_avatar(&a.avatar)?;
+    let avatar = load_avatar(&a.avatar, &limits.vrml)?;
     let mut opts = EvalOptions { side: a.size, ..EvalOptions::default() };
     opts.play.textures = load_textures(&avatar, &a.avatar);
     opts.sequence.faps.lips = a.lips;

@@ -36,12 +36,12 @@ pub struct EvalVideoArgs {
 }
 
 /// Run it.
-pub fn run(a: EvalVideoArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run(a: EvalVideoArgs, limits: &super::limits::InputLimits) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let (width, height) = crate::render::parse_size(&a.size)?;
     if width % 2 != 0 || height % 2 != 0 {
         return Err(format!("--size {width}x{height}: H.264 yuv420p needs even sides").into());
     }
-    let avatar = load_avatar(&a.avatar)?;
+    let avatar = load_avatar(&a.avatar, &limits.vrml)?;
     let mut opts = EvalOptions { frames: a.frames, width, height, clip: a.clip.clone(), ..EvalOptions::default() };
     opts.play.textures = load_textures(&avatar, &a.avatar);
     if a.no_smooth {

@@ -89,13 +89,13 @@ fn export_body(
 }
 
 /// Run `fba export`.
-pub fn run(args: &ExportArgs) -> Result<(), Box<dyn std::error::Error>> {
+pub fn run(args: &ExportArgs, limits: &super::limits::InputLimits) -> Result<(), Box<dyn std::error::Error>> {
     let ext = args.output.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
     if !matches!(ext.as_deref(), Some("glb") | Some("wrl")) {
         return Err(ExportError::UnknownFormat(args.output.clone()).into());
     }
-    let (avatar, body) = load_avatar_and_body(&args.avatar)?;
-    let (seq, baps) = load_streams(&args.input)?;
+    let (avatar, body) = load_avatar_and_body(&args.avatar, &limits.vrml)?;
+    let (seq, baps) = load_streams(&args.input, limits)?;
     if let (Some(body), Some(baps)) = (&body, &baps) {
         return export_body(args, &avatar, body, &seq, baps, ext.as_deref() == Some("glb"));
     }

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
 
-use crate::fap::file::{read_fap_file, write_fap_file_with, write_warnings, Dialect, WriteOptions};
+use crate::fap::file::{read_fap_file_with, write_fap_file_with, write_warnings, Dialect, WriteOptions};
 use crate::fap::ops::{resample, Interpolation};
 use crate::fap::stats::summarize;
 
@@ -62,11 +62,11 @@ pub enum FapCommand {
 }
 
 /// Run `fba fap`.
-pub fn run(args: FapArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run(args: FapArgs, limits: &super::limits::InputLimits) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let mut out = String::new();
     match args.command {
         FapCommand::Info { file, json } => {
-            let f = read_fap_file(&file)?;
+            let f = read_fap_file_with(&file, &limits.read_options())?;
             for w in &f.warnings {
                 eprintln!("fba: warning: {}: {w}", file.display());
             }
@@ -102,7 +102,7 @@ pub fn run(args: FapArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             Ok(ExitCode::SUCCESS)
         }
         FapCommand::Convert { input, output, fps, cubic, greta } => {
-            let f = read_fap_file(&input)?;
+            let f = read_fap_file_with(&input, &limits.read_options())?;
             for w in &f.warnings {
                 eprintln!("fba: warning: {}: {w}", input.display());
             }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use glam::Vec3;
 
-use crate::face::load::{load_file, LoadReport};
+use crate::face::load::{load_file_with, LoadReport};
 use crate::face::Avatar;
 use crate::fap::FeaturePointId;
 
@@ -143,8 +143,8 @@ pub fn report(avatar: &Avatar, load: &LoadReport) -> InspectReport {
 }
 
 /// Run the command.
-pub fn run(args: &InspectArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let (avatar, load) = load_file(&args.file)?;
+pub fn run(args: &InspectArgs, limits: &super::limits::InputLimits) -> Result<(), Box<dyn std::error::Error>> {
+    let (avatar, load) = load_file_with(&args.file, &limits.vrml)?;
     let r = report(&avatar, &load);
     if let Some(j) = &args.json {
         super::json::write(j, &serde_json::to_string_pretty(&r)?)?;

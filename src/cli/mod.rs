@@ -124,10 +124,10 @@ pub fn main() -> ExitCode {
 
 /// Run one parsed command.
 pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
-    cli.param_limits.apply();
-    cli.vrml_limits.apply();
+    let limits = limits::InputLimits::from_flags(&cli.param_limits, &cli.vrml_limits);
+    let limits = &limits;
     match cli.command {
-        Command::Demo(a) => demo::run_cli(a),
+        Command::Demo(a) => demo::run_cli(a, limits),
         Command::Faps => {
             for f in crate::fap::FAPS.iter() {
                 let fp = f.feature_point.map(|p| p.to_string()).unwrap_or_else(|| "-".into());
@@ -143,26 +143,26 @@ pub fn run(cli: Cli) -> Result<ExitCode, Box<dyn std::error::Error>> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Inspect(a) => inspect::run(&a).map(|()| ExitCode::SUCCESS),
-        Command::Vrml(a) => vrml::run(&a).map(|()| ExitCode::SUCCESS),
-        Command::Fap(args) => fap::run(args),
-        Command::Compare(args) => compare::run(args),
-        Command::Encode(a) => encode::run(a),
+        Command::Inspect(a) => inspect::run(&a, limits).map(|()| ExitCode::SUCCESS),
+        Command::Vrml(a) => vrml::run(&a, limits).map(|()| ExitCode::SUCCESS),
+        Command::Fap(args) => fap::run(args, limits),
+        Command::Compare(args) => compare::run(args, limits),
+        Command::Encode(a) => encode::run(a, limits),
         Command::Decode(a) => decode::run(a),
         Command::Dump(a) => dump::run(a),
-        Command::Conformance(a) => conformance::run(a),
+        Command::Conformance(a) => conformance::run(a, limits),
         Command::Vectors(a) => vectors::run(a),
-        Command::Rig(a) => rig::run(&a).map(|()| ExitCode::SUCCESS),
+        Command::Rig(a) => rig::run(&a, limits).map(|()| ExitCode::SUCCESS),
         Command::SampleAvatar(a) => rig::run_sample(&a).map(|()| ExitCode::SUCCESS),
         Command::SampleHuman(a) => human::run(&a).map(|()| ExitCode::SUCCESS),
         Command::Estimate(a) => estimate::run(a),
         Command::EvalLandmarks(a) => eval_landmarks::run(a),
-        Command::EvalSynthesis(a) => eval_synthesis::run(a),
-        Command::EvalVideo(a) => eval_video::run(a),
-        Command::Play(a) => play::run(&a).map(|()| ExitCode::SUCCESS),
-        Command::Render(a) => render::run(&a).map(|()| ExitCode::SUCCESS),
-        Command::Export(a) => export::run(&a).map(|()| ExitCode::SUCCESS),
-        Command::Deform(a) => deform::run(&a).map(|()| ExitCode::SUCCESS),
+        Command::EvalSynthesis(a) => eval_synthesis::run(a, limits),
+        Command::EvalVideo(a) => eval_video::run(a, limits),
+        Command::Play(a) => play::run(&a, limits).map(|()| ExitCode::SUCCESS),
+        Command::Render(a) => render::run(&a, limits).map(|()| ExitCode::SUCCESS),
+        Command::Export(a) => export::run(&a, limits).map(|()| ExitCode::SUCCESS),
+        Command::Deform(a) => deform::run(&a, limits).map(|()| ExitCode::SUCCESS),
     }
 }
 

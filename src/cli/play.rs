@@ -17,6 +17,9 @@ use crate::render::output::OutputKind;
 use crate::render::play::{self, PlayOptions};
 use crate::render::play_body::{self, BodyStream};
 use crate::render::{parse_size, texture, RenderOptions, View};
+use crate::vrml::ParseLimits;
+
+use super::limits::InputLimits;
 
 /// Picture options shared by `play` and `render`.
 #[derive(Debug, Args, Clone)]
@@ -119,16 +122,19 @@ impl Bar {
 }
 
 /// Load an avatar, warning about skipped shapes.
-pub fn load_avatar(path: &Path) -> Result<Avatar, Box<dyn std::error::Error>> {
-    load_avatar_and_body(path).map(|(a, _)| a)
+pub fn load_avatar(path: &Path, limits: &ParseLimits) -> Result<Avatar, Box<dyn std::error::Error>> {
+    load_avatar_and_body(path, limits).map(|(a, _)| a)
 }
 
 /// Load an avatar and its H-Anim body (None when the file has no Humanoid), warning about
 /// skipped shapes.
-pub fn load_avatar_and_body(path: &Path) -> Result<(Avatar, Option<Body>), Box<dyn std::error::Error>> {
+pub fn load_avatar_and_body(
+    path: &Path,
+    limits: &ParseLimits,
+) -> Result<(Avatar, Option<Body>), Box<dyn std::error::Error>> {
     let bytes = crate::io::read_file(path)?;
     let name = path.display().to_string();
-    let scene = crate::vrml::parse(&bytes, &name)?;
+    let scene = crate::vrml::parse_with_limits(&bytes, &name, *limits)?;
     let (avatar, report) =
         crate::face::load::avatar_from_scene_with_report(&scene).map_err(|e| e.in_file(&name, &bytes))?;
     let body = crate::body::body_from_scene(&scene).map_err(|e| format!("{name}: {e}"))?;
@@ -156,11 +162,11 @@ pub fn load_textures(avatar: &Avatar, avatar_path: &Path) -> Vec<Option<std::syn
 }
 
 /// Load a FAP stream by extension: `.fba` (bitstream) or `.fap` (text).
-pub fn load_sequence(path: &Path) -> Result<FapSequence, Box<dyn std::error::Error>> {
+pub fn load_sequence(path: &Path, limits: &InputLimits) -> Result<FapSequence, Box<dyn std::error::Error>> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
         Some("fap") => {
-            let file = crate::fap::file::read_fap_file(path)?;
+            let file = crate::fap::file::read_fap_file_with(path, &limits.read_options())?;
             for w in &file.warnings {
                 eprintln!("fba: warning: {}: {w}", path.display());
             }
@@ -173,11 +179,14 @@ pub fn load_sequence(path: &Path) -> Result<FapSequence, Box<dyn std::error::Err
 
 /// Load a stream with its body part: `.fba` (face and body), `.fap` (face only) or `.bap`
 /// (body only). The BAP sequence is None when the stream has no body frames.
-pub fn load_streams(path: &Path) -> Result<(FapSequence, Option<BapSequence>), Box<dyn std::error::Error>> {
+pub fn load_streams(
+    path: &Path,
+    limits: &InputLimits,
+) -> Result<(FapSequence, Option<BapSequence>), Box<dyn std::error::Error>> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
         Some("bap") => {
-            let file = crate::bap::file::read_bap_file(path)?;
+            let file = crate::bap::file::read_bap_file_with(path, &limits.read_options())?;
             let baps = file.sequence;
             let faps = FapSequence::new(baps.name.clone(), baps.frame_rate);
             Ok((faps, Some(baps)))
@@ -186,7 +195,7 @@ pub fn load_streams(path: &Path) -> Result<(FapSequence, Option<BapSequence>), B
             let (faps, baps) = load_fba_both(path)?;
             Ok((faps, Some(baps).filter(|b| !b.frames.is_empty())))
         }
-        _ => Ok((load_sequence(path)?, None)),
+        _ => Ok((load_sequence(path, limits)?, None)),
     }
 }
 
@@ -258,8 +267,8 @@ fn parse_order(s: &str) -> Result<crate::body::pose::Order, String> {
 }
 
 /// Run `fba play`.
-pub fn run(args: &PlayArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let (avatar, body) = load_avatar_and_body(&args.avatar)?;
+pub fn run(args: &PlayArgs, limits: &super::limits::InputLimits) -> Result<(), Box<dyn std::error::Error>> {
+    let (avatar, body) = load_avatar_and_body(&args.avatar, &limits.vrml)?;
     let output = OutputKind::from_path(&args.output)?;
     let opts = PlayOptions {
         render: args.picture.options()?,
@@ -271,12 +280,12 @@ pub fn run(args: &PlayArgs) -> Result<(), Box<dyn std::error::Error>> {
     let mut bar = Bar::new("rendering", args.quiet);
     let summary = match (args.compare.as_deref(), &args.input) {
         (Some([a, b]), _) => {
-            let a = load_sequence(a)?;
-            let b = load_sequence(b)?;
+            let a = load_sequence(a, limits)?;
+            let b = load_sequence(b, limits)?;
             play::play_compare(&avatar, &a, &b, &output, &opts, &mut |d, t| bar.update(d, t))?
         }
         (_, Some(input)) => {
-            let (seq, baps) = load_streams(input)?;
+            let (seq, baps) = load_streams(input, limits)?;
             match (&body, baps) {
                 (Some(body), Some(baps)) => {
                     let stream = BodyStream {

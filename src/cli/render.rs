@@ -76,7 +76,7 @@ pub fn parse_fap_setting(text: &str, frame: &mut FapFrame) -> Result<(), String>
 }
 
 /// Run `fba render`.
-pub fn run(args: &RenderArgs) -> Result<(), Box<dyn std::error::Error>> {
+pub fn run(args: &RenderArgs, limits: &super::limits::InputLimits) -> Result<(), Box<dyn std::error::Error>> {
     let mut frame = FapFrame::new(0);
     for f in &args.faps {
         parse_fap_setting(f, &mut frame)?;
@@ -85,7 +85,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Box<dyn std::error::Error>> {
     for b in &args.baps {
         parse_bap_setting(b, &mut baps)?;
     }
-    let (avatar, body) = load_avatar_and_body(&args.avatar)?;
+    let (avatar, body) = load_avatar_and_body(&args.avatar, &limits.vrml)?;
     let opts = PlayOptions {
         render: args.picture.options()?,
         textures: load_textures(&avatar, &args.avatar),

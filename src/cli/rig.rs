@@ -6,7 +6,7 @@ use clap::Args;
 
 use crate::autorig::{auto_rig, points_json};
 use crate::estimate::EstimatorOptions;
-use crate::rig::io::{load_head, write_outputs, SAMPLE_NOTICE};
+use crate::rig::io::{load_head_with, write_outputs, SAMPLE_NOTICE};
 use crate::rig::{parse_points, rig};
 
 /// Arguments of `fba rig`.
@@ -31,8 +31,8 @@ pub struct RigArgs {
 }
 
 /// Run `fba rig`.
-pub fn run(args: &RigArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let geometries = load_head(&args.head)?;
+pub fn run(args: &RigArgs, limits: &super::limits::InputLimits) -> Result<(), Box<dyn std::error::Error>> {
+    let geometries = load_head_with(&args.head, &limits.vrml)?;
     let points = match &args.points {
         Some(path) => {
             let text = crate::io::read_file(path)?;

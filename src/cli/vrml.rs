@@ -21,10 +21,9 @@ pub struct VrmlArgs {
 }
 
 /// Run the command.
-pub fn run(args: &VrmlArgs) -> Result<(), Box<dyn std::error::Error>> {
+pub fn run(args: &VrmlArgs, limits: &super::limits::InputLimits) -> Result<(), Box<dyn std::error::Error>> {
     let bytes = crate::io::read_file(&args.input)?;
-    let defaults = ParseLimits::default();
-    let limits = ParseLimits { max_depth: args.max_depth.unwrap_or(defaults.max_depth), ..defaults };
+    let limits = ParseLimits { max_depth: args.max_depth.unwrap_or(limits.vrml.max_depth), ..limits.vrml };
     let scene = crate::vrml::parse_with_limits(&bytes, &args.input.display().to_string(), limits)?;
     let (scene, changes) = crate::face::canonical::canonical_scene(&scene);
     for c in &changes {

@@ -10,9 +10,9 @@ use super::features::features_of;
 use super::report::{StreamResult, Verdict};
 use super::suite::SuiteStream;
 use super::RunOptions;
-use crate::bap::file::read_bap_file;
+use crate::bap::file::read_bap_file_with;
 use crate::bitstream::{decode, DecodeOutput, DecoderOptions};
-use crate::fap::file::read_fap_file;
+use crate::fap::file::{read_fap_file_with, ReadOptions};
 
 /// Run the decoder check over `streams` (in parallel with `opts.jobs` workers).
 pub fn check_decoder(streams: &[SuiteStream], template: &Template, opts: &RunOptions) -> Vec<StreamResult> {
@@ -62,14 +62,16 @@ fn check_stream(s: &SuiteStream, template: &Template, opts: &RunOptions) -> Stre
     };
     let run = command::run(&argv, &dir, opts.timeout);
     let verdict = match run.exit {
-        Exit::Success => compare_outputs(s, &fap_out, &bap_out, &ours, opts.tolerance),
+        Exit::Success => compare_outputs(s, &fap_out, &bap_out, &ours, opts),
         exit => Verdict::Command { exit, stderr_tail: run.stderr_tail.clone() },
     };
     fail(verdict, run.seconds, run.argv)
 }
 
 /// Compare each expected part with the file the decoder wrote.
-fn compare_outputs(s: &SuiteStream, fap_out: &Path, bap_out: &Path, ours: &DecodeOutput, tol: u64) -> Verdict {
+fn compare_outputs(s: &SuiteStream, fap_out: &Path, bap_out: &Path, ours: &DecodeOutput, opts: &RunOptions) -> Verdict {
+    let tol = opts.tolerance;
+    let read = ReadOptions { limits: opts.limits, ..ReadOptions::default() };
     let missing = |p: &Path| Verdict::MissingOutput { path: p.display().to_string() };
     let unreadable = |p: &Path, e: String| Verdict::Unreadable { path: p.display().to_string(), error: e };
     let with_offset = |mut d: Difference, mask: u8| {
@@ -80,11 +82,11 @@ fn compare_outputs(s: &SuiteStream, fap_out: &Path, bap_out: &Path, ours: &Decod
         if !fap_out.exists() {
             return missing(fap_out);
         }
-        let e = match read_fap_file(expected) {
+        let e = match read_fap_file_with(expected, &read) {
             Ok(f) => f.sequence,
             Err(err) => return unreadable(expected, format!("(expected output) {err}")),
         };
-        let g = match read_fap_file(fap_out) {
+        let g = match read_fap_file_with(fap_out, &read) {
             Ok(f) => f.sequence,
             Err(err) => return unreadable(fap_out, err.to_string()),
         };
@@ -96,11 +98,11 @@ fn compare_outputs(s: &SuiteStream, fap_out: &Path, bap_out: &Path, ours: &Decod
         if !bap_out.exists() {
             return missing(bap_out);
         }
-        let e = match read_bap_file(expected) {
+        let e = match read_bap_file_with(expected, &read) {
             Ok(f) => f.sequence,
             Err(err) => return unreadable(expected, format!("(expected output) {err}")),
         };
-        let g = match read_bap_file(bap_out) {
+        let g = match read_bap_file_with(bap_out, &read) {
             Ok(f) => f.sequence,
             Err(err) => return unreadable(bap_out, err.to_string()),
         };

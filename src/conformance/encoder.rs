@@ -33,14 +33,19 @@ struct Inputs {
     body: Option<BapSequence>,
 }
 
-fn read_inputs(input: &EncoderInput) -> Result<Inputs, Verdict> {
+fn read_inputs(input: &EncoderInput, opts: &RunOptions) -> Result<Inputs, Verdict> {
+    let read = crate::fap::file::ReadOptions { limits: opts.limits, ..Default::default() };
     let unreadable = |p: &Path, e: String| Verdict::Unreadable { path: p.display().to_string(), error: e };
     let face = match &input.fap {
-        Some(p) => Some(crate::fap::file::read_fap_file(p).map_err(|e| unreadable(p, e.to_string()))?.sequence),
+        Some(p) => {
+            Some(crate::fap::file::read_fap_file_with(p, &read).map_err(|e| unreadable(p, e.to_string()))?.sequence)
+        }
         None => None,
     };
     let body = match &input.bap {
-        Some(p) => Some(crate::bap::file::read_bap_file(p).map_err(|e| unreadable(p, e.to_string()))?.sequence),
+        Some(p) => {
+            Some(crate::bap::file::read_bap_file_with(p, &read).map_err(|e| unreadable(p, e.to_string()))?.sequence)
+        }
         None => None,
     };
     Ok(Inputs { face, body })
@@ -73,7 +78,7 @@ fn input_features(inp: &Inputs) -> Vec<String> {
 }
 
 fn check_input(input: &EncoderInput, template: &Template, opts: &RunOptions) -> StreamResult {
-    let inp = match read_inputs(input) {
+    let inp = match read_inputs(input, opts) {
         Ok(i) => i,
         Err(v) => return StreamResult::new(&input.name, v, Vec::new(), 0.0, Vec::new()),
     };

@@ -44,6 +44,8 @@ pub struct RunOptions {
     pub tolerance: u64,
     /// Working folder: one sub-folder per stream, where the outputs go.
     pub work_dir: PathBuf,
+    /// Size bounds of the `.fap` / `.bap` files read (expected outputs and the command's).
+    pub limits: crate::fap::text::ReadLimits,
 }
 
 /// `f` over `items` with `jobs` worker threads, results in item order.

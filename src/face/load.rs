@@ -30,7 +30,7 @@ use super::model::{
     TransformDef, TransformId, TransformNode,
 };
 use crate::fap::{Fapu, NUM_FEATURE_POINTS};
-use crate::vrml::{FieldValue, Node, NodeRef, Scene, VrmlError};
+use crate::vrml::{FieldValue, Node, NodeRef, ParseLimits, Scene, VrmlError};
 
 /// A featurePointsCoord coordinate at least this large (in magnitude) marks an absent point
 /// (the BIFS "+I"; VRML text has no infinity). The writer writes absent points as `1e30`.
@@ -125,17 +125,27 @@ pub struct LoadReport {
 }
 
 impl Avatar {
-    /// Read and load a `.wrl` file.
+    /// Read and load a `.wrl` file with the default parser limits.
     pub fn load(path: &Path) -> Result<Avatar, LoadError> {
-        load_file(path).map(|(a, _)| a)
+        Avatar::load_with(path, &ParseLimits::default())
+    }
+
+    /// Read and load a `.wrl` file within `limits`.
+    pub fn load_with(path: &Path, limits: &ParseLimits) -> Result<Avatar, LoadError> {
+        load_file_with(path, limits).map(|(a, _)| a)
     }
 }
 
-/// Read, parse and load a file, with the loader's report.
+/// Read, parse and load a file with the default parser limits, with the loader's report.
 pub fn load_file(path: &Path) -> Result<(Avatar, LoadReport), LoadError> {
+    load_file_with(path, &ParseLimits::default())
+}
+
+/// Read, parse (within `limits`) and load a file, with the loader's report.
+pub fn load_file_with(path: &Path, limits: &ParseLimits) -> Result<(Avatar, LoadReport), LoadError> {
     let bytes = crate::io::read_file(path)?;
     let name = path.display().to_string();
-    let scene = crate::vrml::parse(&bytes, &name)?;
+    let scene = crate::vrml::parse_with_limits(&bytes, &name, *limits)?;
     avatar_from_scene_with_report(&scene).map_err(|e| e.in_file(&name, &bytes))
 }
 

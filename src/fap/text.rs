@@ -302,23 +302,14 @@ impl ReadLimits {
     /// The built-in defaults.
     pub const BUILT_IN: ReadLimits =
         ReadLimits { max_frames: 1_000_000, max_line_bytes: 1 << 20, max_file_bytes: 256 << 20 };
-
-    /// Replace the process-wide defaults returned by [`ReadLimits::default`] (and so used by
-    /// `parse_fap`, `read_fap_file`, ... without explicit options). The CLI calls this once
-    /// from its `--max-param-*` flags; libraries should pass [`ReadOptions`] instead.
-    pub fn set_process_default(limits: ReadLimits) {
-        if let Ok(mut g) = PROCESS_LIMITS.write() {
-            *g = limits;
-        }
-    }
 }
 
-static PROCESS_LIMITS: std::sync::RwLock<ReadLimits> = std::sync::RwLock::new(ReadLimits::BUILT_IN);
-
 impl Default for ReadLimits {
-    /// [`ReadLimits::BUILT_IN`] unless [`ReadLimits::set_process_default`] changed them.
+    /// [`ReadLimits::BUILT_IN`]. There is no process-wide setting: readers are given other
+    /// bounds through [`ReadOptions::limits`] (the CLI builds them from its `--max-param-*`
+    /// flags and passes them to every reader it calls).
     fn default() -> Self {
-        PROCESS_LIMITS.read().map(|g| *g).unwrap_or(ReadLimits::BUILT_IN)
+        ReadLimits::BUILT_IN
     }
 }
 

@@ -4,6 +4,7 @@ use std::path::Path;
 
 use crate::face::obj::read_obj;
 use crate::face::{Avatar, Geometry};
+use crate::vrml::ParseLimits;
 
 use super::{RigError, RigOutput};
 
@@ -11,11 +12,16 @@ use super::{RigError, RigOutput};
 /// instance is baked into the face frame with its Transforms, existing face tables are ignored;
 /// a geometry drawn more than once gets `_2`, `_3`... copies).
 pub fn load_head(path: &Path) -> Result<Vec<Geometry>, RigError> {
+    load_head_with(path, &ParseLimits::default())
+}
+
+/// [`load_head`], a `.wrl` head parsed within `limits`.
+pub fn load_head_with(path: &Path, limits: &ParseLimits) -> Result<Vec<Geometry>, RigError> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
         "obj" => Ok(read_obj(path)?),
         "wrl" | "vrml" | "bt" => {
-            let avatar = Avatar::load(path)?;
+            let avatar = Avatar::load_with(path, limits)?;
             Ok(bake(&avatar))
         }
         _ => Err(RigError::Setup(format!("{}: unknown head format (use .obj or .wrl)", path.display()))),

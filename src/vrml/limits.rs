@@ -36,23 +36,14 @@ impl ParseLimits {
     /// The built-in defaults (see above).
     pub const BUILT_IN: ParseLimits =
         ParseLimits { max_depth: 200, max_nodes: 1 << 20, max_values: 1 << 24, max_total_values: 1 << 25 };
-
-    /// Make `limits` what [`ParseLimits::default`] returns in this process from now on (the
-    /// CLI's global `--max-vrml-*` flags; every VRML reader, the avatar loader included,
-    /// starts from the default).
-    pub fn set_process_default(limits: ParseLimits) {
-        if let Ok(mut g) = PROCESS_LIMITS.write() {
-            *g = limits;
-        }
-    }
 }
 
-static PROCESS_LIMITS: std::sync::RwLock<ParseLimits> = std::sync::RwLock::new(ParseLimits::BUILT_IN);
-
 impl Default for ParseLimits {
-    /// [`ParseLimits::BUILT_IN`] unless [`ParseLimits::set_process_default`] changed them.
+    /// [`ParseLimits::BUILT_IN`]. There is no process-wide setting: a reader that should use
+    /// other bounds is given them ([`crate::vrml::parse_with_limits`]; the CLI builds them from
+    /// its `--max-vrml-*` flags and passes them to every VRML reader it calls).
     fn default() -> Self {
-        PROCESS_LIMITS.read().map(|g| *g).unwrap_or(ParseLimits::BUILT_IN)
+        ParseLimits::BUILT_IN
     }
 }
 
