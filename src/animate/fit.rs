@@ -130,7 +130,7 @@ impl Fit {
         if !cur.is_empty() {
             sets.push(cur);
         }
-        if t.graph.len() % 2 != 0 {
+        if !t.graph.len().is_multiple_of(2) {
             return Err(err("Graph", format!("has {} values, must be (parent, child) pairs", t.graph.len())));
         }
         let mut num_terms = Cursor::new("numeratorTerms", &t.numerator_terms);

@@ -80,7 +80,7 @@ impl BitWriter {
 
     /// Whether the writer sits on a byte boundary.
     pub fn is_aligned(&self) -> bool {
-        self.len % 8 == 0
+        self.len.is_multiple_of(8)
     }
 
     /// The bytes (the last byte padded with zeros if the length is not a multiple of 8).

@@ -33,7 +33,7 @@ pub fn is_select(fap: u8, k: usize) -> bool {
     if fap == 1 {
         k < 2
     } else {
-        k % 2 == 0
+        k.is_multiple_of(2)
     }
 }
 

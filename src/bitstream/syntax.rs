@@ -322,7 +322,7 @@ impl RangeBlock {
 /// fourth FAP of a group counting from its first (§4.2).
 pub fn range_marker_before(i: usize) -> bool {
     let start = GROUP_START.iter().rev().find(|&&s| s <= i).copied().unwrap_or(0);
-    (i - start) % 4 == 0
+    (i - start).is_multiple_of(4)
 }
 
 /// The face part of an I frame up to the range blocks (§1.4 rows 1–6).

@@ -126,7 +126,7 @@ pub(super) struct Bin {
 
 impl Bin {
     pub(super) fn align(&mut self) {
-        while self.data.len() % 4 != 0 {
+        while !self.data.len().is_multiple_of(4) {
             self.data.push(0);
         }
     }

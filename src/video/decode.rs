@@ -169,7 +169,7 @@ fn read_pipe(mut child: Child, path: &Path, (w, h): (u32, u32), every: u32, tx: 
                     Some(VideoError::Truncated { path: path.to_path_buf(), frame: index, got, expected: frame_bytes });
                 break;
             }
-            if index % u64::from(every) == 0 {
+            if index.is_multiple_of(u64::from(every)) {
                 let Some(image) = RgbImage::from_raw(w, h, buf) else { break };
                 if tx.send(Ok(Item::Frame { index, image })).is_err() {
                     // The consumer stopped: stop ffmpeg.
