@@ -16,11 +16,11 @@ use super::diff::Difference;
 use super::report::{EncoderMetrics, StreamResult, Verdict};
 use super::suite::EncoderInput;
 use super::RunOptions;
-use crate::bap::tables::{bap_pred_scale, bqp, BqpTable};
-use crate::bap::BapSequence;
+use crate::bap::tables::BqpTable;
+use crate::bap::{BapFrame, BapSequence};
+use crate::bitstream::paramset::{Baps, Faps, ParamSet};
 use crate::bitstream::{decode, DecodeOutput, DecoderOptions};
-use crate::fap::tables::FAPS;
-use crate::fap::FapSequence;
+use crate::fap::{FapFrame, FapSequence};
 
 /// Run the encoder check over `inputs`.
 pub fn check_encoder(inputs: &[EncoderInput], template: &Template, opts: &RunOptions) -> Vec<StreamResult> {
@@ -139,10 +139,12 @@ fn check_stream(bytes: &[u8], inp: &Inputs) -> (Verdict, Option<EncoderMetrics>)
     let mut worst = Worst::default();
     let mut first: Option<(Difference, i64)> = None;
     if let Some(face) = &inp.face {
-        compare_face(face, &out, &steps, &mut worst, &mut first);
+        let (input, decoded) = (&face.frames, &out.sequence.frames);
+        compare_part(input, decoded, &steps.fap_quant, &out, steps.table, &mut worst, &mut first, fap_high_level);
     }
     if let Some(body) = &inp.body {
-        compare_body(body, &out, &steps, &mut worst, &mut first);
+        let (input, decoded) = (&body.frames, &out.body.frames);
+        compare_part(input, decoded, &steps.bap_quant, &out, steps.table, &mut worst, &mut first, |_, _, _, _| None);
     }
     let frames = inp.face.as_ref().map(|s| s.frames.len()).or(inp.body.as_ref().map(|s| s.frames.len())).unwrap_or(0);
     let rate = inp.face.as_ref().map(|s| s.frame_rate).or(inp.body.as_ref().map(|s| s.frame_rate)).unwrap_or(25.0);
@@ -246,109 +248,130 @@ fn diff(
     }
 }
 
-fn compare_face(
-    input: &FapSequence,
+/// One parameter's fields: (name, expected, got, largest difference accepted, whether the
+/// difference counts as a value error).
+type Field = (&'static str, i64, i64, i64, bool);
+
+/// A frame of either part, as the comparison reads it; the quantiser steps come from the
+/// part's [`ParamSet`].
+trait PartFrame {
+    /// The part's parameter set.
+    type Set: ParamSet;
+    /// "FAP" or "BAP" in the differences.
+    const PART: &'static str;
+    /// The part's bit in a decoded frame's object mask.
+    const OBJECT_BIT: u8;
+    fn number(&self) -> u32;
+    fn mask(&self) -> &[bool];
+    fn value(&self, i: usize) -> i64;
+}
+
+impl PartFrame for FapFrame {
+    type Set = Faps;
+    const PART: &'static str = "FAP";
+    const OBJECT_BIT: u8 = 1;
+    fn number(&self) -> u32 {
+        self.number
+    }
+    fn mask(&self) -> &[bool] {
+        &self.mask
+    }
+    fn value(&self, i: usize) -> i64 {
+        self.values.get(i).copied().unwrap_or(0).into()
+    }
+}
+
+impl PartFrame for BapFrame {
+    type Set = Baps;
+    const PART: &'static str = "BAP";
+    const OBJECT_BIT: u8 = 2;
+    fn number(&self) -> u32 {
+        self.number
+    }
+    fn mask(&self) -> &[bool] {
+        &self.mask
+    }
+    fn value(&self, i: usize) -> i64 {
+        self.values.get(i).copied().unwrap_or(0).into()
+    }
+}
+
+/// Half a quantiser step: the largest error a correct encoder makes.
+fn half(step: i32) -> i64 {
+    i64::from(step.max(0) / 2)
+}
+
+/// Compare the input frames of one part with the decoded ones: frames matched by number from
+/// the first, masks equal, every value within half its step. `special(input, decoded, i, q)`
+/// gives the fields of a parameter that is not a plain value (FAPs 1 and 2).
+#[allow(clippy::too_many_arguments)]
+fn compare_part<F: PartFrame>(
+    input: &[F],
+    decoded: &[F],
+    quants: &[i32],
     out: &DecodeOutput,
-    steps: &Steps,
+    table: BqpTable,
     worst: &mut Worst,
     first: &mut Option<(Difference, i64)>,
+    special: impl Fn(&F, &F, usize, i32) -> Option<Vec<Field>>,
 ) {
-    let by_number: BTreeMap<u32, usize> = out.sequence.frames.iter().enumerate().map(|(i, f)| (f.number, i)).collect();
-    let offsets: Vec<u64> = out.frames.iter().filter(|f| f.object_mask & 1 != 0).map(|f| f.bit_offset).collect();
-    let base = input.frames.first().map_or(0, |f| f.number);
-    for (k, f) in input.frames.iter().enumerate() {
+    let part = F::PART;
+    let by_number: BTreeMap<u32, usize> = decoded.iter().enumerate().map(|(i, f)| (f.number(), i)).collect();
+    let offsets: Vec<u64> =
+        out.frames.iter().filter(|f| f.object_mask & F::OBJECT_BIT != 0).map(|f| f.bit_offset).collect();
+    let base = input.first().map_or(0, |f| f.number());
+    for (k, f) in input.iter().enumerate() {
         let Some((&di, dec)) =
-            by_number.get(&f.number.saturating_sub(base)).and_then(|i| Some((i, out.sequence.frames.get(*i)?)))
+            by_number.get(&f.number().saturating_sub(base)).and_then(|i| Some((i, decoded.get(*i)?)))
         else {
             if first.is_none() {
-                *first = Some((diff("FAP", k, f.number, None, "frame not coded", 1, 0, None), 0));
+                *first = Some((diff(part, k, f.number(), None, "frame not coded", 1, 0, None), 0));
             }
             continue;
         };
-        let q = steps.fap_quant.get(di).copied().unwrap_or(1);
+        let q = quants.get(di).copied().unwrap_or(1);
         let bit = offsets.get(di).copied();
-        for (i, (&me, &md)) in f.mask.iter().zip(dec.mask.iter()).enumerate() {
+        for (i, (&me, &md)) in f.mask().iter().zip(dec.mask().iter()).enumerate() {
             let p = i as u16 + 1;
             if me != md {
                 if first.is_none() {
-                    *first = Some((diff("FAP", k, f.number, Some(p), "mask", i64::from(me), i64::from(md), bit), 0));
+                    *first = Some((diff(part, k, f.number(), Some(p), "mask", i64::from(me), i64::from(md), bit), 0));
                 }
                 continue;
             }
             if !me {
                 continue;
             }
-            let half = |step: i32| i64::from(step.max(0) / 2);
-            let fields: Vec<(&str, i64, i64, i64, bool)> = match i {
-                0 => vec![
-                    ("viseme_select1", f.viseme.select1.into(), dec.viseme.select1.into(), 0, false),
-                    ("viseme_select2", f.viseme.select2.into(), dec.viseme.select2.into(), 0, false),
-                    ("viseme_blend", f.viseme.blend.into(), dec.viseme.blend.into(), half(q), false),
-                    ("viseme_def", f.viseme.def.into(), dec.viseme.def.into(), 0, false),
-                ],
-                1 => {
-                    let (a, b) = (&f.expression, &dec.expression);
-                    vec![
-                        ("expression_select1", a.select1.into(), b.select1.into(), 0, false),
-                        ("expression_intensity1", a.intensity1.into(), b.intensity1.into(), half(q), false),
-                        ("expression_select2", a.select2.into(), b.select2.into(), 0, false),
-                        ("expression_intensity2", a.intensity2.into(), b.intensity2.into(), half(q), false),
-                        ("expression_init_face", a.init_face.into(), b.init_face.into(), 0, false),
-                        ("expression_def", a.def.into(), b.def.into(), 0, false),
-                    ]
-                }
-                _ => {
-                    let step = FAPS.get(i).map_or(0, |x| x.qp) * q;
-                    let (e, g) = (f.values.get(i).copied().unwrap_or(0), dec.values.get(i).copied().unwrap_or(0));
-                    vec![("value", e.into(), g.into(), half(step), true)]
-                }
-            };
+            let fields = special(f, dec, i, q)
+                .unwrap_or_else(|| vec![("value", f.value(i), dec.value(i), half(F::Set::step(q, table, i)), true)]);
             for (field, e, g, bound, magnitude) in fields {
-                let make = || diff("FAP", k, f.number, Some(p), field, e, g, bit);
-                note(worst, first, make, e, g, bound, magnitude, || format!("FAP {p}"), k);
+                let make = || diff(part, k, f.number(), Some(p), field, e, g, bit);
+                note(worst, first, make, e, g, bound, magnitude, || format!("{part} {p}"), k);
             }
         }
     }
 }
 
-fn compare_body(
-    input: &BapSequence,
-    out: &DecodeOutput,
-    steps: &Steps,
-    worst: &mut Worst,
-    first: &mut Option<(Difference, i64)>,
-) {
-    let by_number: BTreeMap<u32, usize> = out.body.frames.iter().enumerate().map(|(i, f)| (f.number, i)).collect();
-    let offsets: Vec<u64> = out.frames.iter().filter(|f| f.object_mask & 2 != 0).map(|f| f.bit_offset).collect();
-    let base = input.frames.first().map_or(0, |f| f.number);
-    for (k, f) in input.frames.iter().enumerate() {
-        let Some((&di, dec)) =
-            by_number.get(&f.number.saturating_sub(base)).and_then(|i| Some((i, out.body.frames.get(*i)?)))
-        else {
-            if first.is_none() {
-                *first = Some((diff("BAP", k, f.number, None, "frame not coded", 1, 0, None), 0));
-            }
-            continue;
-        };
-        let q = steps.bap_quant.get(di).copied().unwrap_or(1);
-        let scale = u8::try_from(q).ok().and_then(bap_pred_scale).unwrap_or(0);
-        let bit = offsets.get(di).copied();
-        for (i, (&me, &md)) in f.mask.iter().zip(dec.mask.iter()).enumerate() {
-            let p = i as u16 + 1;
-            if me != md {
-                if first.is_none() {
-                    *first = Some((diff("BAP", k, f.number, Some(p), "mask", i64::from(me), i64::from(md), bit), 0));
-                }
-                continue;
-            }
-            if !me {
-                continue;
-            }
-            let step = bqp(p, steps.table).unwrap_or(0) * scale;
-            let (e, g) =
-                (i64::from(f.values.get(i).copied().unwrap_or(0)), i64::from(dec.values.get(i).copied().unwrap_or(0)));
-            let make = || diff("BAP", k, f.number, Some(p), "value", e, g, bit);
-            note(worst, first, make, e, g, i64::from(step.max(0) / 2), true, || format!("BAP {p}"), k);
+/// FAPs 1 (viseme) and 2 (expression): their fields, the blend and intensities within half a step.
+fn fap_high_level(f: &FapFrame, dec: &FapFrame, i: usize, q: i32) -> Option<Vec<Field>> {
+    match i {
+        0 => Some(vec![
+            ("viseme_select1", f.viseme.select1.into(), dec.viseme.select1.into(), 0, false),
+            ("viseme_select2", f.viseme.select2.into(), dec.viseme.select2.into(), 0, false),
+            ("viseme_blend", f.viseme.blend.into(), dec.viseme.blend.into(), half(q), false),
+            ("viseme_def", f.viseme.def.into(), dec.viseme.def.into(), 0, false),
+        ]),
+        1 => {
+            let (a, b) = (&f.expression, &dec.expression);
+            Some(vec![
+                ("expression_select1", a.select1.into(), b.select1.into(), 0, false),
+                ("expression_intensity1", a.intensity1.into(), b.intensity1.into(), half(q), false),
+                ("expression_select2", a.select2.into(), b.select2.into(), 0, false),
+                ("expression_intensity2", a.intensity2.into(), b.intensity2.into(), half(q), false),
+                ("expression_init_face", a.init_face.into(), b.init_face.into(), 0, false),
+                ("expression_def", a.def.into(), b.def.into(), 0, false),
+            ])
         }
+        _ => None,
     }
 }

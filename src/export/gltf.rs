@@ -383,29 +383,15 @@ pub fn glb_bytes(
             json!({ "attributes": attributes, "indices": idx_acc, "material": material, "mode": TRIANGLES });
         let mut mesh = json!({ "name": geo.name });
         if moving.contains(&m) && !keys.is_empty() {
-            let eps = diag * 1e-7;
-            let targets: Vec<Value> = keys
-                .iter()
-                .map(|&k| {
-                    let cur =
-                        frames.get(k).and_then(|f| f.pose.meshes.get(m)).map(|p| p.positions.as_slice()).unwrap_or(&[]);
-                    let moved: Vec<(u32, Vec3)> = uw
-                        .source
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(gv, &s)| {
-                            let base = neutral_at(s);
-                            let d = finite(cur.get(s as usize).copied().unwrap_or(base)) - finite(base);
-                            (d.abs().max_element() > eps).then_some((gv as u32, d))
-                        })
-                        .collect();
-                    json!({ "POSITION": bin.sparse_delta(positions.len(), &moved) })
-                })
-                .collect();
-            set(&mut primitive, "targets", json!(targets));
-            set(&mut mesh, "weights", json!(vec![0.0; keys.len()]));
-            let names: Vec<String> = keys.iter().map(|&k| format!("frame{k}")).collect();
-            set(&mut mesh, "extras", json!({ "targetNames": names }));
+            let frame =
+                |k: usize| frames.get(k).and_then(|f| f.pose.meshes.get(m)).map_or(&[][..], |p| p.positions.as_slice());
+            let delta = |cur: &[Vec3], gv: usize| {
+                let s = *uw.source.get(gv)?;
+                let base = neutral_at(s);
+                Some(finite(cur.get(s as usize).copied().unwrap_or(base)) - finite(base))
+            };
+            let morph = MorphMesh { keys: &keys, count: positions.len(), eps: diag * 1e-7 };
+            morph.add_targets(&mut bin, &mut primitive, &mut mesh, frame, delta);
         }
         set(&mut mesh, "primitives", json!([primitive]));
         meshes.push(mesh);
@@ -467,6 +453,47 @@ pub fn write_glb(
     let bytes = glb_bytes(avatar, neutral, frames, images, opts)?;
     crate::io::write_atomic(path, &bytes)?;
     Ok(())
+}
+
+/// The morph targets of one mesh: one per key frame, over `count` output vertices; a vertex
+/// whose displacement is under `eps` on every axis is left out of its (sparse) target.
+pub(super) struct MorphMesh<'k> {
+    /// Frame indices of the key frames.
+    pub keys: &'k [usize],
+    /// Output vertices of the mesh.
+    pub count: usize,
+    /// Smallest displacement kept (model units).
+    pub eps: f32,
+}
+
+impl MorphMesh<'_> {
+    /// Add the targets to `primitive` and their zero `weights` and `targetNames` to `mesh`:
+    /// `frame(k)` gives the posed positions of key frame `k`, `delta(positions, v)` the
+    /// displacement of output vertex `v` in them.
+    pub(super) fn add_targets<'a>(
+        &self,
+        bin: &mut Bin,
+        primitive: &mut Value,
+        mesh: &mut Value,
+        frame: impl Fn(usize) -> &'a [Vec3],
+        delta: impl Fn(&[Vec3], usize) -> Option<Vec3>,
+    ) {
+        let targets: Vec<Value> = self
+            .keys
+            .iter()
+            .map(|&k| {
+                let cur = frame(k);
+                let moved: Vec<(u32, Vec3)> = (0..self.count)
+                    .filter_map(|v| delta(cur, v).filter(|d| d.abs().max_element() > self.eps).map(|d| (v as u32, d)))
+                    .collect();
+                json!({ "POSITION": bin.sparse_delta(self.count, &moved) })
+            })
+            .collect();
+        set(primitive, "targets", json!(targets));
+        set(mesh, "weights", json!(vec![0.0; self.keys.len()]));
+        let names: Vec<String> = self.keys.iter().map(|&k| format!("frame{k}")).collect();
+        set(mesh, "extras", json!({ "targetNames": names }));
+    }
 }
 
 /// Triangle list indices with every triangle's winding reversed (corners 1 and 2 swapped).

@@ -16,7 +16,8 @@ use glam::{Mat4, Quat, Vec3};
 use serde_json::{json, Value};
 
 use super::gltf::{
-    finite, material_json, reversed_winding, select_keyframes, set, Bin, GltfOptions, ARRAY_BUFFER, FLOAT, TRIANGLES,
+    finite, material_json, reversed_winding, select_keyframes, set, Bin, GltfOptions, MorphMesh, ARRAY_BUFFER, FLOAT,
+    TRIANGLES,
 };
 use super::{check_times, joint_frames, moving_meshes, ExportError};
 use crate::animate::SkinBinding;
@@ -148,27 +149,14 @@ pub fn skinned_glb_bytes(
             json!({ "attributes": attributes, "indices": idx, "material": materials.len() - 1, "mode": TRIANGLES });
         let mut mesh = json!({ "name": geo.name });
         if moving.contains(&m) && !keys.is_empty() {
-            let eps = diag * 1e-7;
-            let targets: Vec<Value> = keys
-                .iter()
-                .map(|&k| {
-                    let cur =
-                        faces.get(k).and_then(|f| f.pose.meshes.get(m)).map(|p| p.positions.as_slice()).unwrap_or(&[]);
-                    let moved: Vec<(u32, Vec3)> = positions
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(v, &base)| {
-                            let d = finite(cur.get(v).copied().unwrap_or(base)) - base;
-                            (d.abs().max_element() > eps).then_some((v as u32, d))
-                        })
-                        .collect();
-                    json!({ "POSITION": bin.sparse_delta(positions.len(), &moved) })
-                })
-                .collect();
-            set(&mut primitive, "targets", json!(targets));
-            set(&mut mesh, "weights", json!(vec![0.0; keys.len()]));
-            let names: Vec<String> = keys.iter().map(|&k| format!("frame{k}")).collect();
-            set(&mut mesh, "extras", json!({ "targetNames": names }));
+            let frame =
+                |k: usize| faces.get(k).and_then(|f| f.pose.meshes.get(m)).map_or(&[][..], |p| p.positions.as_slice());
+            let delta = |cur: &[Vec3], v: usize| {
+                let base = *positions.get(v)?;
+                Some(finite(cur.get(v).copied().unwrap_or(base)) - base)
+            };
+            let morph = MorphMesh { keys: &keys, count: positions.len(), eps: diag * 1e-7 };
+            morph.add_targets(&mut bin, &mut primitive, &mut mesh, frame, delta);
         }
         set(&mut mesh, "primitives", json!([primitive]));
         meshes.push(mesh);
