@@ -110,6 +110,34 @@ fn sf_rotation(q: Quat) -> [f32; 4] {
     }
 }
 
+/// One animated field of a joint: an interpolator `name` of type `kind` driven by the body
+/// clock and routed to the joint's `set_field`.
+struct Target<'a> {
+    name: String,
+    joint: &'a str,
+    kind: &'static str,
+}
+
+impl Target<'_> {
+    fn animate(
+        &self,
+        keys: &[f32],
+        values: FieldValue,
+        set_field: &str,
+        statements: &mut Vec<Statement>,
+        routes: &mut Vec<Route>,
+    ) {
+        let name = &self.name;
+        let node = Node::new(self.kind)
+            .def(name.clone())
+            .with("key", FieldValue::MFFloat(keys.to_vec()))
+            .with("keyValue", values);
+        statements.push(Statement::Node(node.into_ref()));
+        routes.push(Route::new(BODY_CLOCK_DEF, "fraction_changed", name, "set_fraction"));
+        routes.push(Route::new(name, "value_changed", &format!("hanim_{}", self.joint), set_field));
+    }
+}
+
 /// The scene.
 pub fn body_scene(
     avatar: &Avatar,
@@ -143,26 +171,17 @@ pub fn body_scene(
             if rot.iter().all(|q| q.abs_diff_eq(first, 1e-7)) {
                 continue;
             }
+            let values = FieldValue::MFRotation(rot.iter().map(|q| sf_rotation(*q)).collect());
             let name = format!("hanim_{}_rot", joint.name);
-            let node = Node::new("OrientationInterpolator")
-                .def(name.clone())
-                .with("key", FieldValue::MFFloat(keys.clone()))
-                .with("keyValue", FieldValue::MFRotation(rot.iter().map(|q| sf_rotation(*q)).collect()));
-            statements.push(Statement::Node(node.into_ref()));
-            routes.push(Route::new(BODY_CLOCK_DEF, "fraction_changed", &name, "set_fraction"));
-            routes.push(Route::new(&name, "value_changed", &format!("hanim_{}", joint.name), "set_rotation"));
+            let target = Target { name, joint: &joint.name, kind: "OrientationInterpolator" };
+            target.animate(&keys, values, "set_rotation", &mut statements, &mut routes);
         }
         let offsets: Vec<Vec3> = skeletons.iter().map(|s| s.root_offset).collect();
         if let Some(root) = body.joints.first().filter(|_| offsets.iter().any(|o| *o != Vec3::ZERO)) {
-            let name = "hanim_HumanoidRoot_pos".to_string();
             let vals: Vec<[f32; 3]> = offsets.iter().map(|o| (root.translation + *o).to_array()).collect();
-            let node = Node::new("PositionInterpolator")
-                .def(name.clone())
-                .with("key", FieldValue::MFFloat(keys.clone()))
-                .with("keyValue", FieldValue::MFVec3f(vals));
-            statements.push(Statement::Node(node.into_ref()));
-            routes.push(Route::new(BODY_CLOCK_DEF, "fraction_changed", &name, "set_fraction"));
-            routes.push(Route::new(&name, "value_changed", &format!("hanim_{}", root.name), "set_translation"));
+            let name = "hanim_HumanoidRoot_pos".to_string();
+            let target = Target { name, joint: &root.name, kind: "PositionInterpolator" };
+            target.animate(&keys, FieldValue::MFVec3f(vals), "set_translation", &mut statements, &mut routes);
         }
         statements.push(Statement::Node(
             Node::new("TimeSensor")
