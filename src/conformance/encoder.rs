@@ -266,35 +266,28 @@ trait PartFrame {
     fn value(&self, i: usize) -> i64;
 }
 
-impl PartFrame for FapFrame {
-    type Set = Faps;
-    const PART: &'static str = "FAP";
-    const OBJECT_BIT: u8 = 1;
-    fn number(&self) -> u32 {
-        self.number
-    }
-    fn mask(&self) -> &[bool] {
-        &self.mask
-    }
-    fn value(&self, i: usize) -> i64 {
-        self.values.get(i).copied().unwrap_or(0).into()
-    }
+/// `PartFrame` for a frame type with public `number`, `mask` and `values`.
+macro_rules! part_frame {
+    ($frame:ty, $set:ty, $part:literal, $bit:literal) => {
+        impl PartFrame for $frame {
+            type Set = $set;
+            const PART: &'static str = $part;
+            const OBJECT_BIT: u8 = $bit;
+            fn number(&self) -> u32 {
+                self.number
+            }
+            fn mask(&self) -> &[bool] {
+                &self.mask
+            }
+            fn value(&self, i: usize) -> i64 {
+                self.values.get(i).copied().unwrap_or(0).into()
+            }
+        }
+    };
 }
 
-impl PartFrame for BapFrame {
-    type Set = Baps;
-    const PART: &'static str = "BAP";
-    const OBJECT_BIT: u8 = 2;
-    fn number(&self) -> u32 {
-        self.number
-    }
-    fn mask(&self) -> &[bool] {
-        &self.mask
-    }
-    fn value(&self, i: usize) -> i64 {
-        self.values.get(i).copied().unwrap_or(0).into()
-    }
-}
+part_frame!(FapFrame, Faps, "FAP", 1);
+part_frame!(BapFrame, Baps, "BAP", 2);
 
 /// Half a quantiser step: the largest error a correct encoder makes.
 fn half(step: i32) -> i64 {
