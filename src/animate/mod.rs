@@ -26,15 +26,17 @@ pub mod fixture;
 #[doc(hidden)]
 pub mod highlevel;
 pub mod normals;
+pub mod skin;
 pub mod state;
 pub mod transform;
 
-pub use body::{BodyEngine, SkinBinding};
+pub use body::BodyEngine;
 pub use clock::{Interpolation, Timeline};
 pub use deform::{OutOfRange, SignConvention};
 pub use engine::{deform_avatar, Engine};
 pub use fit::{Fit, FitError};
 pub use highlevel::HighLevelMix;
+pub use skin::SkinBinding;
 pub use state::{Definition, FapState, InitFace, StreamMemory};
 pub use transform::{ScaleReading, TransformMode};
 
