@@ -184,3 +184,38 @@ fn the_held_body_streams_play_on_the_human() {
     }
     assert_eq!(played, 4, "the four body vectors");
 }
+
+/// Memory of the body part of the engine on the human: the skin binding, the skeleton's
+/// buffers and the skinned pose, after a frame that moves every joint, against the avatar's
+/// vertex data (positions + normals, 24 bytes a vertex). The skinned pose is that much by
+/// itself; the binding is a fixed row of 4 joints (u16) + 4 weights (f32) + a count (u8).
+#[test]
+fn body_memory_against_the_vertex_data() {
+    let (avatar, body) = human();
+    let mut engine = BodyEngine::new(avatar, body.clone(), Conventions::default(), Options::default()).unwrap();
+    let values: Vec<i32> = (1..=296).map(|n: i32| if n <= 180 { (n * 37 % 4000) - 2000 } else { 0 }).collect();
+    engine.update(&FapState::default(), &values);
+    let vertices: usize = avatar.instances.iter().map(|i| avatar.geometries[i.geometry].positions.len()).sum();
+    let vertex_data = vertices * 2 * std::mem::size_of::<Vec3>();
+    let held = engine.body_held_bytes();
+    let skin = engine.skin().held_bytes();
+    let ratio = held as f64 / vertex_data as f64;
+    let mut rows = [0usize; 10];
+    for (i, inst) in avatar.instances.iter().enumerate() {
+        for v in 0..avatar.geometries[inst.geometry].positions.len() {
+            let n = engine.skin().influences(i, v).map_or(0, |(j, _)| j.len());
+            rows[n.min(9)] += 1;
+        }
+    }
+    eprintln!("vertices by influence count 0..=9+: {rows:?}");
+    eprintln!(
+        "human: {vertices} vertices, vertex data {vertex_data} B; body part of the engine {held} B = {ratio:.3}x \
+         ({:.1} B/vertex; skin binding {skin} B = {:.1} B/vertex)",
+        held as f64 / vertices as f64,
+        skin as f64 / vertices as f64
+    );
+    // The skinned pose (1x) + the binding: 25 B a vertex, and a vertex of k > 4 influences
+    // 8 + 6k more (9 % of the human's vertices): 1.21x measured; + joints and headers: 2.25x.
+    assert!(skin as f64 / vertices as f64 <= 29.5, "{skin}");
+    assert!(ratio < 2.3, "{ratio}");
+}

@@ -88,6 +88,12 @@ impl InstanceSkin {
         s.over_start.push(s.over_joint.len() as u32);
         s.used.sort_unstable();
         s.used.dedup();
+        for v in [&mut s.over_joint, &mut s.used] {
+            v.shrink_to_fit();
+        }
+        s.over_vertex.shrink_to_fit();
+        s.over_start.shrink_to_fit();
+        s.over_weight.shrink_to_fit();
         Ok(s)
     }
 
@@ -213,11 +219,11 @@ impl SkinBinding {
             dst.geometry = src.geometry;
             let skin = self.instances.get(k).and_then(Option::as_ref);
             let any = skin.is_some_and(|s| s.used.iter().any(|&j| moved(j)));
-            // Same lengths as the face pose, the normals at most as many as the positions
-            // (the skinning loops walk both).
+            // Same lengths as the face pose, one normal per position (the fast loop walks
+            // both together).
             let shaped = dst.positions.len() == src.positions.len()
                 && dst.normals.len() == src.normals.len()
-                && src.normals.len() <= src.positions.len();
+                && src.normals.len() == src.positions.len();
             match skin {
                 Some(s) if any && shaped && s.count.len() == src.positions.len() => {
                     if s.used.iter().all(|&j| moved(j)) {
@@ -321,27 +327,23 @@ fn row_matrix(
     blend_list(joints, s.over_joint.get(a..b).unwrap_or(&[]), s.over_weight.get(a..b).unwrap_or(&[]))
 }
 
-/// Every vertex of an instance whose joints all moved (`dst` has `src`'s sizes).
+/// Every vertex of an instance whose joints all moved (`dst` has `src`'s sizes, as many
+/// normals as positions).
 fn skin_all(s: &InstanceSkin, joints: &[Affine3A], src: &PosedMesh, dst: &mut PosedMesh) {
     let mut over = 0;
     let rows = s.joints.iter().zip(&s.weights).zip(&s.count);
-    let verts = dst.positions.iter_mut().zip(&src.positions);
-    let mut normals = dst.normals.iter_mut().zip(&src.normals);
-    for (((js, ws), &c), (p, &sp)) in rows.zip(verts) {
+    let verts = dst.positions.iter_mut().zip(dst.normals.iter_mut()).zip(src.positions.iter().zip(&src.normals));
+    for (((js, ws), &c), ((p, n), (&sp, &sn))) in rows.zip(verts) {
         let c = usize::from(c);
-        let nrm = normals.next();
         if c == 0 {
             *p = sp;
-            if let Some((n, &sn)) = nrm {
-                *n = sn;
-            }
+            *n = sn;
             continue;
         }
         let m = row_matrix(s, joints, (js, ws, c), &mut over);
-        match nrm {
-            Some((n, &sn)) => skin_vertex(&m, c == 1, p, Some(n), sp, Some(sn)),
-            None => skin_vertex(&m, c == 1, p, None, sp, None),
-        }
+        *p = Vec3::from(m.transform_point3a(Vec3A::from(sp)));
+        let r = m.matrix3 * Vec3A::from(sn);
+        *n = Vec3::from(if c == 1 { r } else { r.normalize_or_zero() });
     }
 }
 
