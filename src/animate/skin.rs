@@ -20,6 +20,9 @@ use crate::face::{Avatar, Pose, PosedMesh};
 /// Joint slots of the fixed row.
 pub const SLOTS: usize = 4;
 
+/// The (joint, weight) pairs of one vertex while binding.
+type Influences = Vec<(u16, f32)>;
+
 /// Per mesh instance: the joints and weights of each vertex (see the module doc).
 #[derive(Clone, Debug, Default, PartialEq)]
 struct InstanceSkin {
@@ -41,7 +44,7 @@ struct InstanceSkin {
 }
 
 impl InstanceSkin {
-    fn from_lists(lists: &[Vec<(u16, f32)>]) -> Result<InstanceSkin, AnimateError> {
+    fn from_lists(lists: &[Influences]) -> Result<InstanceSkin, AnimateError> {
         let n = lists.len();
         let mut s = InstanceSkin {
             joints: Vec::with_capacity(n),
@@ -159,7 +162,7 @@ impl SkinBinding {
             total = total.saturating_add(n);
         }
         // Per geometry, per vertex: (joint, weight).
-        let mut per_geom: Vec<Option<Vec<Vec<(u16, f32)>>>> = vec![None; avatar.geometries.len()];
+        let mut per_geom: Vec<Option<Vec<Influences>>> = vec![None; avatar.geometries.len()];
         for &(g, _, n) in &parts {
             if let Some(slot) = per_geom.get_mut(g) {
                 *slot = Some(vec![Vec::new(); n as usize]);
