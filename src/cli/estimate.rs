@@ -132,6 +132,16 @@ fn parse_set(s: &str) -> Result<FapSet, String> {
     }
 }
 
+/// The FAP options the flags give, for photos and clips alike.
+fn fap_options(a: &EstimateArgs) -> FapOptions {
+    FapOptions {
+        set: a.faps,
+        jaw_relative_lower_lip: !a.absolute_lower_lip,
+        lips: a.lips,
+        conjugate_gaze: !a.independent_eyes,
+    }
+}
+
 fn overlay_path(dir: &Path, photo: &Path, index: usize) -> PathBuf {
     let stem = photo.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "photo".into());
     dir.join(format!("{index:04}_{stem}.png"))
@@ -161,12 +171,7 @@ pub fn run(a: EstimateArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     })?;
     let opts = SequenceOptions {
         registration: a.register,
-        faps: FapOptions {
-            set: a.faps,
-            jaw_relative_lower_lip: !a.absolute_lower_lip,
-            lips: a.lips,
-            conjugate_gaze: !a.independent_eyes,
-        },
+        faps: fap_options(&a),
         frame_rate: a.fps.unwrap_or(25.0),
         ..SequenceOptions::default()
     };
@@ -364,16 +369,7 @@ fn run_video(a: &EstimateArgs, input: crate::video::probe::Input) -> Result<Exit
         },
         smooth: if a.no_smooth { None } else { defaults.smooth },
         refine: if a.no_refine { None } else { defaults.refine },
-        sequence: SequenceOptions {
-            registration: a.register,
-            faps: FapOptions {
-                set: a.faps,
-                jaw_relative_lower_lip: !a.absolute_lower_lip,
-                lips: a.lips,
-                conjugate_gaze: !a.independent_eyes,
-            },
-            ..defaults.sequence
-        },
+        sequence: SequenceOptions { registration: a.register, faps: fap_options(a), ..defaults.sequence },
     };
     let mut bar: Option<indicatif::ProgressBar> = None;
     let mut progress = |done: u64, total: Option<u64>| {

@@ -14,9 +14,9 @@ use crate::animate::Engine;
 use crate::estimate::points::FeaturePoints;
 use crate::face::{Avatar, Pose};
 use crate::fap::FeaturePointId;
-use crate::render::raster::Renderer;
+use crate::render::Camera;
 
-use super::scene::{case_frame, case_options, placement};
+use super::scene::{case_frame, placement};
 use super::set::Case;
 use super::SynthesisError;
 use crate::render::play::PlayOptions;
@@ -62,11 +62,10 @@ impl Oracle {
         opts: &PlayOptions,
     ) -> Result<FeaturePoints, SynthesisError> {
         let (inner, x, y) = placement(case, side);
-        let o = case_options(opts, inner);
         let mut engine = Engine::new(avatar).map_err(crate::render::play::PlayError::from)?;
         let pose = engine.pose(&case_frame(case));
-        let renderer = Renderer::new(avatar, o.render.clone()).map_err(crate::render::play::PlayError::from)?;
-        let cam = renderer.camera();
+        // The camera `Renderer::new` frames for the case's square picture.
+        let cam = Camera::frame_face(avatar, &crate::render::neutral_pose(avatar), opts.render.view, 1.0);
         let view_proj = cam.projection(1.0) * cam.view_matrix();
         let offset = glam::Vec2::new(x as f32, y as f32);
         let mut out = FeaturePoints::default();
