@@ -155,6 +155,57 @@ fn a_bap_left_at_zero_leaves_its_joint_alone() {
     }
 }
 
+/// The face and body pose for FAP values `faps` and BAP values `baps`.
+fn pose_with(faps: &[(u8, f64)], baps: &[(u16, i32)]) -> Pose {
+    let (avatar, body) = human();
+    let mut engine = BodyEngine::new(avatar, body.clone(), Conventions::default(), Options::default()).unwrap();
+    assert!(engine.head_on_skeleton(), "the human's head FAPs should turn skullbase");
+    let mut state = FapState::default();
+    for &(f, v) in faps {
+        state.set(f, v);
+    }
+    let mut v = vec![0; 296];
+    for &(n, x) in baps {
+        v[usize::from(n) - 1] = x;
+    }
+    engine.update(&state, &v).clone()
+}
+
+/// FAPs 48-50 on a body turn skullbase, as BAPs 48-50 do: head pitch (rotationDef +x in the
+/// file) is skullbase_tilt (-x) negated, yaw (+y) is skullbase_torsion (+y), roll (+z) is
+/// skullbase_roll (+z). The body stays where it is; the eyes go with the head.
+#[test]
+fn head_faps_turn_skullbase_and_leave_the_body() {
+    let (avatar, _) = human();
+    let rest = pose_with(&[], &[]);
+    for (fap, bap, sign) in [(48u8, 50u16, -1), (49, 49, 1), (50, 48, 1)] {
+        let by_fap = pose_with(&[(fap, 20_000.0)], &[]);
+        let by_bap = pose_with(&[], &[(bap, sign * 20_000)]);
+        let mut head_moved: f32 = 0.0;
+        for (i, v) in rigid("skullbase") {
+            let (a, b) = (by_fap.meshes[i].positions[v], by_bap.meshes[i].positions[v]);
+            assert!((a - b).length() < 1e-5, "FAP {fap} vs BAP {bap}: {a} against {b}");
+            head_moved = head_moved.max((a - rest.meshes[i].positions[v]).length());
+        }
+        // 0.2 rad about a centre some 5-15 cm from the head's vertices.
+        assert!(head_moved > 0.01, "FAP {fap}: the head moved only {head_moved} m");
+        for joint in ["l_ankle", "r_elbow", "l_knee", "r_shoulder"] {
+            for (i, v) in rigid(joint) {
+                let d = (by_fap.meshes[i].positions[v] - rest.meshes[i].positions[v]).length();
+                assert!(d < 1e-6, "FAP {fap} moved {joint} by {d} m");
+            }
+        }
+        // The pupils go with the head (the eye Transforms sit inside the handed-off one).
+        for name in ["l_pupil", "r_pupil"] {
+            let i = avatar.instances.iter().position(|x| avatar.geometries[x.geometry].name == name).unwrap();
+            let centre =
+                |p: &Pose| p.meshes[i].positions.iter().copied().sum::<Vec3>() / p.meshes[i].positions.len() as f32;
+            let d = (centre(&by_fap) - centre(&by_bap)).length();
+            assert!(d < 1e-5, "FAP {fap}: {name} is {d} m from where BAP {bap} puts it");
+        }
+    }
+}
+
 #[test]
 fn the_held_body_streams_play_on_the_human() {
     let (avatar, body) = human();

@@ -104,6 +104,9 @@ struct Rig {
     instances: Vec<(usize, Option<usize>)>,
     nodes: Vec<crate::face::TransformNode>,
     order: Vec<usize>,
+    /// Per Transform: handed off (see [`Engine::with_handed_off`]): left at its authored
+    /// fields, its drives reported instead.
+    handed_off: Vec<bool>,
 }
 
 #[derive(Clone, Debug)]
@@ -135,6 +138,8 @@ struct Scratch {
     /// World matrix each instance was last written with, and its normal transform.
     worlds: Vec<Option<(Mat4, NormalXf)>>,
     drives: Vec<DrivenField>,
+    /// This frame's drives of the handed-off Transforms.
+    handed: Vec<DrivenField>,
     xf: transform::TransformScratch,
     locals: Vec<Mat4>,
     world: Vec<Mat4>,
@@ -165,6 +170,28 @@ impl Engine {
 
     /// Prepare `avatar` with explicit options.
     pub fn with_options(avatar: &Avatar, options: Options) -> Result<Engine, AnimateError> {
+        Engine::with_handed_off(avatar, options, &[])
+    }
+
+    /// [`Engine::with_options`], with the Transforms `handed_off` (indices into
+    /// `avatar.transforms`) left at their authored fields: their FaceDefTransforms are
+    /// evaluated each frame but not applied, and [`Engine::handed_off_drives`] gives them to
+    /// a caller that moves those parts by other means (the body engine turns the skullbase
+    /// joint by the head FAPs instead of the Transform that holds the whole body). An index
+    /// past the Transforms is an error.
+    pub fn with_handed_off(avatar: &Avatar, options: Options, handed_off: &[usize]) -> Result<Engine, AnimateError> {
+        let mut handed = vec![false; avatar.transforms.len()];
+        for &t in handed_off {
+            match handed.get_mut(t) {
+                Some(h) => *h = true,
+                None => {
+                    return Err(AnimateError::BadTransform {
+                        transform: t,
+                        rule: "handed off but does not exist".into(),
+                    })
+                }
+            }
+        }
         let order = transform::topological_order(&avatar.transforms)
             .map_err(|(transform, rule)| AnimateError::BadTransform { transform, rule })?;
         for (gi, g) in avatar.geometries.iter().enumerate() {
@@ -343,12 +370,14 @@ impl Engine {
             instances,
             nodes: avatar.transforms.clone(),
             order,
+            handed_off: handed,
         };
         let scratch = Scratch {
             geoms,
             stamp: 0,
             worlds,
             drives: Vec::new(),
+            handed: Vec::new(),
             xf: transform::TransformScratch::default(),
             locals: Vec::new(),
             world: Vec::new(),
@@ -494,6 +523,7 @@ impl Engine {
             normals.update(pos, dirty.get(..*dirty_len).unwrap_or(&[]), changed);
         }
         drives_into(rig, state, &mut sc.drives);
+        hand_off(rig, &mut sc.drives, &mut sc.handed);
         if !rig.nodes.is_empty() {
             transform::driven_local_matrices_into(
                 &rig.nodes,
@@ -545,6 +575,17 @@ impl Engine {
             }
         }
         &sc.pose
+    }
+
+    /// The pose of the last [`Engine::update`] (empty meshes before the first).
+    pub fn last_pose(&self) -> &Pose {
+        &self.scratch.pose
+    }
+
+    /// The drives of the handed-off Transforms ([`Engine::with_handed_off`]) in the last
+    /// [`Engine::update`], in table order.
+    pub fn handed_off_drives(&self) -> &[DrivenField] {
+        &self.scratch.handed
     }
 
     /// World-space normals of every triangle corner of mesh instance `instance` in the
@@ -606,12 +647,10 @@ impl Engine {
             }
         }
         let rig = &*self.rig;
-        out.transforms = transform::driven_nodes(
-            &rig.nodes,
-            &drives(rig, state),
-            rig.options.transform_mode,
-            rig.options.scale_reading,
-        );
+        let mut applied = drives(rig, state);
+        hand_off(rig, &mut applied, &mut Vec::new());
+        out.transforms =
+            transform::driven_nodes(&rig.nodes, &applied, rig.options.transform_mode, rig.options.scale_reading);
         Ok(out)
     }
 
@@ -675,6 +714,21 @@ fn drives_into(rig: &Rig, state: &FapState, drives: &mut Vec<DrivenField>) {
         }
         drives.push(DrivenField { transform: d.transform, def: d.def, amount: f * d.unit });
     }
+}
+
+/// Move the drives of handed-off Transforms from `drives` into `handed` (cleared first).
+fn hand_off(rig: &Rig, drives: &mut Vec<DrivenField>, handed: &mut Vec<DrivenField>) {
+    handed.clear();
+    if !rig.handed_off.contains(&true) {
+        return;
+    }
+    drives.retain(|d| {
+        let off = rig.handed_off.get(d.transform) == Some(&true);
+        if off {
+            handed.push(*d);
+        }
+        !off
+    });
 }
 
 /// How one table's rows enter the accumulators ([`HighLevelMix::LowLevelPriority`]).

@@ -3,9 +3,12 @@
 //!
 //! Layout (bound once, [`SkinBinding::new`]): per mesh instance and vertex, a fixed row of 4
 //! joint slots and 4 weights (struct of arrays: `joints`, `weights`, `count`), weights
-//! normalised per vertex, the same joint listed twice merged. A vertex with more than 4
-//! influences keeps them all (the output does not change): its row is in a separate list, in
-//! vertex order. A frame ([`SkinBinding::apply`]) writes the skinned pose straight from the
+//! normalised per vertex, the same joint listed twice merged. The fixed rows hold the weights
+//! in 16-bit fixed point (units of 1/65535, summing to exactly 65535): 8 bytes a row instead
+//! of 16, which keeps the body's memory within 2x the vertex data; the rounding moves a
+//! blended vertex by at most 4 x 7.7e-6 of the distance between its joints' images (well
+//! under a micrometre for a human). A vertex with more than 4 influences, or a negative
+//! weight, keeps its exact f32 row in a separate list, in vertex order. A frame ([`SkinBinding::apply`]) writes the skinned pose straight from the
 //! face pose (no copy first): an instance none of whose joints moved is copied, one whose
 //! joints all moved is skinned without a per-vertex test, otherwise only the vertices with a
 //! moved joint are skinned. A vertex of one joint takes that joint's matrix as it is (no
@@ -20,6 +23,38 @@ use crate::face::{Avatar, Pose, PosedMesh};
 /// Joint slots of the fixed row.
 pub const SLOTS: usize = 4;
 
+/// `count` of a vertex whose row is in the long (exact f32) list.
+const LONG: u8 = u8::MAX;
+
+/// Weight 1 in the fixed rows' fixed point.
+const WEIGHT_ONE: u16 = u16::MAX;
+
+/// Normalised weights (each in 0..=1, summing to 1) in fixed point summing to exactly
+/// [`WEIGHT_ONE`]: each rounded down, the remainder to the largest.
+fn quantise(ws: &[f32]) -> Option<[u16; SLOTS]> {
+    let mut q = [0u16; SLOTS];
+    let mut total: u32 = 0;
+    for (q, &w) in q.iter_mut().zip(ws) {
+        if !(0.0..=1.0).contains(&w) {
+            return None;
+        }
+        *q = (w * f32::from(WEIGHT_ONE)).floor() as u16;
+        total += u32::from(*q);
+    }
+    let largest = (0..ws.len().min(SLOTS))
+        .max_by(|&a, &b| ws.get(a).partial_cmp(&ws.get(b)).unwrap_or(std::cmp::Ordering::Equal))?;
+    let rest = u32::from(WEIGHT_ONE).checked_sub(total)?;
+    let slot = q.get_mut(largest)?;
+    *slot = u16::try_from(u32::from(*slot) + rest).ok()?;
+    Some(q)
+}
+
+/// A fixed-point weight as f32.
+#[inline(always)]
+fn weight(q: u16) -> f32 {
+    f32::from(q) * (1.0 / f32::from(WEIGHT_ONE))
+}
+
 /// The (joint, weight) pairs of one vertex while binding.
 type Influences = Vec<(u16, f32)>;
 
@@ -28,12 +63,13 @@ type Influences = Vec<(u16, f32)>;
 struct InstanceSkin {
     /// Per vertex: its first (up to) 4 joints; unused slots 0.
     joints: Vec<[u16; SLOTS]>,
-    /// Per vertex: their weights (normalised); unused slots 0.
-    weights: Vec<[f32; SLOTS]>,
-    /// Per vertex: how many influences (0: the vertex stays where the face puts it; more than
-    /// 4: the row is in `over_*`).
+    /// Per vertex: their weights (normalised, 16-bit fixed point: [`WEIGHT_ONE`] = 1);
+    /// unused slots 0.
+    weights: Vec<[u16; SLOTS]>,
+    /// Per vertex: how many influences (0: the vertex stays where the face puts it; 1-4: the
+    /// fixed row; [`LONG`]: the row is in `over_*`).
     count: Vec<u8>,
-    /// Vertices with more than 4 influences, ascending, and their rows (`over_start` has one
+    /// Vertices with a long row (more than 4 influences, or a negative weight), ascending, and their rows (`over_start` has one
     /// more entry than `over_vertex`).
     over_vertex: Vec<u32>,
     over_start: Vec<u32>,
@@ -66,23 +102,26 @@ impl InstanceSkin {
                 merged.clear();
             }
             merged.retain(|(_, w)| *w != 0.0);
-            let c = u8::try_from(merged.len()).map_err(|_| {
-                AnimateError::Limit(format!("vertex {v}: {} joint influences (at most 255)", merged.len()))
-            })?;
-            let (mut js, mut ws) = ([0u16; SLOTS], [0f32; SLOTS]);
-            if merged.len() <= SLOTS {
-                for ((&(j, w), js), ws) in merged.iter().zip(js.iter_mut()).zip(ws.iter_mut()) {
+            let mut js = [0u16; SLOTS];
+            let normalised: Vec<f32> = merged.iter().map(|&(_, w)| w / sum).collect();
+            let fixed = if merged.len() <= SLOTS { quantise(&normalised) } else { None };
+            let (c, ws) = if let Some(ws) = fixed.filter(|_| !merged.is_empty()) {
+                for (&(j, _), js) in merged.iter().zip(js.iter_mut()) {
                     *js = j;
-                    *ws = w / sum;
                 }
+                (merged.len() as u8, ws)
+            } else if merged.is_empty() {
+                (0, [0; SLOTS])
             } else {
                 s.over_vertex.push(v as u32);
                 s.over_start.push(s.over_joint.len() as u32);
-                for &(j, w) in &merged {
+                for (&(j, _), &w) in merged.iter().zip(&normalised) {
                     s.over_joint.push(j);
-                    s.over_weight.push(w / sum);
+                    s.over_weight.push(w);
                 }
-            }
+                // Marks the row as a long one (even with 4 or fewer influences).
+                (LONG, [0; SLOTS])
+            };
             s.used.extend(merged.iter().map(|(j, _)| *j));
             s.joints.push(js);
             s.weights.push(ws);
@@ -101,20 +140,21 @@ impl InstanceSkin {
     }
 
     /// The influences of vertex `v`.
-    fn row(&self, v: usize) -> Option<(&[u16], &[f32])> {
+    fn row(&self, v: usize) -> Option<(Vec<u16>, Vec<f32>)> {
         let c = usize::from(*self.count.get(v)?);
         if c <= SLOTS {
-            return Some((self.joints.get(v)?.get(..c)?, self.weights.get(v)?.get(..c)?));
+            let ws = self.weights.get(v)?.get(..c)?.iter().map(|&q| weight(q)).collect();
+            return Some((self.joints.get(v)?.get(..c)?.to_vec(), ws));
         }
         let k = self.over_vertex.binary_search(&(v as u32)).ok()?;
         let (a, b) = (*self.over_start.get(k)? as usize, *self.over_start.get(k + 1)? as usize);
-        Some((self.over_joint.get(a..b)?, self.over_weight.get(a..b)?))
+        Some((self.over_joint.get(a..b)?.to_vec(), self.over_weight.get(a..b)?.to_vec()))
     }
 
     fn held_bytes(&self) -> usize {
         use std::mem::size_of;
         self.joints.capacity() * size_of::<[u16; SLOTS]>()
-            + self.weights.capacity() * size_of::<[f32; SLOTS]>()
+            + self.weights.capacity() * size_of::<[u16; SLOTS]>()
             + self.count.capacity()
             + (self.over_vertex.capacity() + self.over_start.capacity()) * size_of::<u32>()
             + (self.over_joint.capacity() + self.used.capacity()) * size_of::<u16>()
@@ -197,7 +237,7 @@ impl SkinBinding {
     /// The joints and weights of vertex `v` of mesh instance `instance` (None when the
     /// instance is not skinned or `v` is out of range). Weights are normalised; a joint
     /// appears once.
-    pub fn influences(&self, instance: usize, v: usize) -> Option<(&[u16], &[f32])> {
+    pub fn influences(&self, instance: usize, v: usize) -> Option<(Vec<u16>, Vec<f32>)> {
         self.instances.get(instance)?.as_ref()?.row(v)
     }
 
@@ -260,9 +300,9 @@ fn joint(joints: &[Affine3A], j: u16) -> Affine3A {
 
 /// The blended matrix of a fixed row of `c` (2..=4) influences.
 #[inline(always)]
-fn blend_row(joints: &[Affine3A], js: &[u16; SLOTS], ws: &[f32; SLOTS], c: usize) -> Affine3A {
+fn blend_row(joints: &[Affine3A], js: &[u16; SLOTS], ws: &[u16; SLOTS], c: usize) -> Affine3A {
     let [j0, j1, j2, j3] = *js;
-    let [w0, w1, w2, w3] = *ws;
+    let [w0, w1, w2, w3] = ws.map(weight);
     let (a, b) = (joint(joints, j0), joint(joints, j1));
     let mut x = a.matrix3.x_axis * w0 + b.matrix3.x_axis * w1;
     let mut y = a.matrix3.y_axis * w0 + b.matrix3.y_axis * w1;
@@ -312,7 +352,7 @@ fn skin_vertex(m: &Affine3A, rigid: bool, p: &mut Vec3, n: Option<&mut Vec3>, sp
 fn row_matrix(
     s: &InstanceSkin,
     joints: &[Affine3A],
-    (js, ws, c): (&[u16; SLOTS], &[f32; SLOTS], usize),
+    (js, ws, c): (&[u16; SLOTS], &[u16; SLOTS], usize),
     over: &mut usize,
 ) -> Affine3A {
     if c == 1 {
@@ -536,6 +576,19 @@ mod tests {
     }
 
     #[test]
+    fn fixed_point_weights_sum_to_one_and_stay_within_a_step() {
+        for ws in [vec![1.0f32], vec![0.5, 0.5], vec![0.7, 0.2, 0.1], vec![0.25; 4], vec![0.999_99, 0.000_01]] {
+            let q = quantise(&ws).unwrap();
+            assert_eq!(q.iter().map(|&x| u32::from(x)).sum::<u32>(), u32::from(WEIGHT_ONE), "{ws:?}");
+            for (&x, &w) in q.iter().zip(&ws) {
+                assert!((weight(x) - w).abs() <= 4.0 / 65535.0, "{ws:?}: {x}");
+            }
+        }
+        // A negative weight cannot be held in the fixed rows: such a vertex keeps an f32 row.
+        assert!(quantise(&[1.2, -0.2]).is_none());
+    }
+
+    #[test]
     fn skinning_matches_the_reference_on_random_poses() {
         let mut rng = Rng(19);
         let (avatar, body) = rig(&mut rng);
@@ -555,7 +608,17 @@ mod tests {
                 skin.apply(&face, &affine, Motion { moved: &moved }, &mut out);
                 let want = reference(&avatar, &body, &face, &world);
                 let err = close(&out, &want);
-                assert!(err < 2e-5, "round {round}: off by {err}");
+                // The fixed-point weights (1/65535 steps, 4 of them) move a vertex by at most
+                // 4/65535 of the distance between its joints' images of it (bounded by twice
+                // the largest image), plus f32 rounding.
+                let reach = face
+                    .meshes
+                    .iter()
+                    .flat_map(|m| &m.positions)
+                    .flat_map(|&p| world.iter().map(move |w| w.transform_point3(p).length()))
+                    .fold(1.0f32, f32::max);
+                let bound = 4.0 / 65535.0 * 2.0 * reach + 2e-5;
+                assert!(err < bound, "round {round}: off by {err} (bound {bound})");
                 if round == 3 {
                     assert_eq!(out, face, "nothing moved: the face pose as it is");
                 }
@@ -581,6 +644,6 @@ mod tests {
                 }
             }
         }
-        assert!(skin.held_bytes() >= 95 * (8 + 16 + 1));
+        assert!(skin.held_bytes() >= 95 * (8 + 8 + 1));
     }
 }

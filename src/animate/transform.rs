@@ -60,6 +60,25 @@ struct Accum {
     scale: Option<Vec3>,
 }
 
+/// The rotation of one rotation definition at F·u = `amount`.
+fn rotation(axis: Vec3, angle_factor: f32, amount: f64) -> Quat {
+    let axis = axis.try_normalize().unwrap_or(Vec3::Z);
+    Quat::from_axis_angle(axis, (f64::from(angle_factor) * amount) as f32)
+}
+
+/// The combined rotation of every rotation drive in `drives` (whatever Transform it names),
+/// multiplied in order as the engine combines the drives of one Transform (the first
+/// outermost); None when no drive is a rotation.
+pub fn combined_rotation(drives: &[DrivenField]) -> Option<Quat> {
+    drives.iter().fold(None, |acc, d| match d.def {
+        TransformDef::Rotation { axis, angle_factor } => {
+            let q = rotation(axis, angle_factor, d.amount);
+            Some(acc.map_or(q, |r: Quat| r * q))
+        }
+        _ => acc,
+    })
+}
+
 /// Accumulate `drives` per Transform into `acc` (resized to `len`, reset).
 fn accumulate(len: usize, drives: &[DrivenField], scale: ScaleReading, acc: &mut Vec<Accum>) {
     acc.clear();
@@ -68,8 +87,7 @@ fn accumulate(len: usize, drives: &[DrivenField], scale: ScaleReading, acc: &mut
         let Some(a) = acc.get_mut(d.transform) else { continue };
         match d.def {
             TransformDef::Rotation { axis, angle_factor } => {
-                let axis = axis.try_normalize().unwrap_or(Vec3::Z);
-                let q = Quat::from_axis_angle(axis, (f64::from(angle_factor) * d.amount) as f32);
+                let q = rotation(axis, angle_factor, d.amount);
                 a.rotation = Some(a.rotation.map_or(q, |r| r * q));
             }
             TransformDef::Translation(t) => {

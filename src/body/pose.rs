@@ -152,7 +152,18 @@ pub struct SkeletonPose {
 impl SkeletonPose {
     /// Pose `body` for BAP values `values` (296 entries, 1e-5 rad / mm).
     pub fn compute(&mut self, body: &Body, map: &BapMap, values: &[i32]) {
+        self.compute_with(body, map, values, None);
+    }
+
+    /// [`SkeletonPose::compute`] with `extra` = (joint, rotation) composed onto that joint's
+    /// local rotation, outermost (in its parent's frame): the head FAPs 48-50 on skullbase.
+    pub fn compute_with(&mut self, body: &Body, map: &BapMap, values: &[i32], extra: Option<(JointId, Quat)>) {
         self.root_offset = map.local_rotations(body, values, &mut self.rotations);
+        if let Some((j, q)) = extra {
+            if let Some(r) = self.rotations.get_mut(j) {
+                *r = (q * *r).normalize();
+            }
+        }
         self.world.clear();
         for (k, j) in body.joints.iter().enumerate() {
             let r = self.rotations.get(k).copied().unwrap_or(Quat::IDENTITY);

@@ -96,8 +96,17 @@ pub fn run(args: &ExportArgs, limits: &super::limits::InputLimits) -> Result<(),
     }
     let (avatar, body) = load_avatar_and_body(&args.avatar, &limits.vrml)?;
     let (seq, baps) = load_streams(&args.input, limits)?;
-    if let (Some(body), Some(baps)) = (&body, &baps) {
-        return export_body(args, &avatar, body, &seq, baps, ext.as_deref() == Some("glb"));
+    let glb = ext.as_deref() == Some("glb");
+    match (&body, baps) {
+        (Some(body), Some(baps)) => return export_body(args, &avatar, body, &seq, &baps, glb),
+        // A face stream on an avatar with a body: the skinned glTF (face morph weights and
+        // the skeleton), so that the head FAPs turn the head on the neck. The VRML export of
+        // a body carries only joint rotations, so a face stream keeps the face export there.
+        (Some(body), None) if glb => {
+            let baps = crate::bap::BapSequence::new(seq.name.clone(), seq.frame_rate);
+            return export_body(args, &avatar, body, &seq, &baps, glb);
+        }
+        _ => {}
     }
     let mut bar = Bar::new("posing", args.quiet);
     let frames = timed_poses(&avatar, &seq, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?;

@@ -286,6 +286,13 @@ pub fn run(args: &PlayArgs, limits: &super::limits::InputLimits) -> Result<(), B
         }
         (_, Some(input)) => {
             let (seq, baps) = load_streams(input, limits)?;
+            // A face stream on an avatar with a body plays through the body engine too, so
+            // that the head FAPs turn the head on the neck (not the whole body).
+            let baps = match (&body, baps) {
+                (Some(_), None) => Some(BapSequence::new(seq.name.clone(), seq.frame_rate)),
+                (_, baps) => baps,
+            };
+            let face_only = baps.as_ref().is_some_and(|b| b.frames.is_empty());
             match (&body, baps) {
                 (Some(body), Some(baps)) => {
                     let stream = BodyStream {
@@ -293,7 +300,7 @@ pub fn run(args: &PlayArgs, limits: &super::limits::InputLimits) -> Result<(), B
                         faps: Some(&seq),
                         baps: &baps,
                         conventions: args.body.conventions(),
-                        framing: args.framing.unwrap_or(Framing::Body),
+                        framing: args.framing.unwrap_or(if face_only { Framing::Face } else { Framing::Body }),
                     };
                     play_body::play_body(&avatar, &stream, &output, &opts, &mut |d, t| bar.update(d, t))?
                 }

@@ -93,9 +93,8 @@ pub fn run(args: &RenderArgs, limits: &super::limits::InputLimits) -> Result<(),
     };
     let framing = args.framing.unwrap_or(if args.baps.is_empty() { Framing::Face } else { Framing::Body });
     let img = match &body {
-        Some(body) if !args.baps.is_empty() || framing == Framing::Body => {
-            render_body_frame(&avatar, body, &frame, &baps, args.body.conventions(), framing, &opts)?
-        }
+        // The body engine whenever there is a body: the head FAPs turn the head on the neck.
+        Some(body) => render_body_frame(&avatar, body, &frame, &baps, args.body.conventions(), framing, &opts)?,
         None if !args.baps.is_empty() => {
             return Err(format!("{}: no H-Anim Humanoid to pose with --bap", args.avatar.display()).into())
         }

@@ -127,7 +127,7 @@ pub fn skinned_glb_bytes(
             let mut wb: Vec<u8> = Vec::with_capacity(vcount * 16);
             for v in 0..vcount {
                 let (js, ws) = skin.influences(m, v).unwrap_or_default();
-                let (j4, w4) = top4(js, ws);
+                let (j4, w4) = top4(&js, &ws);
                 // A vertex no joint drives follows the root with weight 1.
                 let (j4, w4) = if w4.iter().sum::<f32>() > 0.0 { (j4, w4) } else { ([0; 4], [1.0, 0.0, 0.0, 0.0]) };
                 jb.extend(j4.iter().flat_map(|x| x.to_le_bytes()));

@@ -43,7 +43,7 @@ fn segment_shapes(avatar: &Avatar, body: &Body, skin: &SkinBinding, neutral: &Po
             let mut score: Vec<(u16, f32)> = Vec::new();
             for &v in &t {
                 let (js, ws) = skin.influences(m, v as usize).unwrap_or_default();
-                for (&j, &w) in js.iter().zip(ws) {
+                for (&j, &w) in js.iter().zip(&ws) {
                     match score.iter_mut().find(|(k, _)| *k == j) {
                         Some(s) => s.1 += w,
                         None => score.push((j, w)),

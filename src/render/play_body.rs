@@ -40,22 +40,26 @@ pub struct BodyClock {
 }
 
 impl BodyClock {
-    /// The clock of `stream` at `fps` output frames per second (None = the BAP rate).
+    /// The clock of `stream` at `fps` output frames per second (None = the BAP rate, or the
+    /// FAP rate of a stream without BAP frames: a face stream played on a body).
     pub fn new(engine: &BodyEngine, stream: &BodyStream<'_>, fps: Option<f64>) -> Result<BodyClock, PlayError> {
-        if stream.baps.frames.is_empty() {
-            return Err(PlayError::Empty(stream.baps.name.clone()));
-        }
+        let faps = stream.faps.filter(|f| !f.frames.is_empty());
+        let (has_baps, rate) = match faps {
+            _ if !stream.baps.frames.is_empty() => (true, stream.baps.frame_rate),
+            Some(f) => (false, f.frame_rate),
+            None => return Err(PlayError::Empty(stream.baps.name.clone())),
+        };
         let track = BapTrack::new(stream.baps)?;
-        let face = match stream.faps.filter(|f| !f.frames.is_empty()) {
+        let face = match faps {
             Some(f) => Some(engine.face().timeline(f)?),
             None => None,
         };
-        let (mut start, mut end) = track.span();
+        let (mut start, mut end) = if has_baps { track.span() } else { (f64::INFINITY, f64::NEG_INFINITY) };
         if let Some(t) = &face {
             start = start.min(t.start());
             end = end.max(t.end());
         }
-        let fps = fps.unwrap_or(stream.baps.frame_rate);
+        let fps = fps.unwrap_or(rate);
         if !(fps.is_finite() && fps > 0.0) {
             return Err(PlayError::Animate(crate::animate::AnimateError::BadSequence {
                 name: stream.baps.name.clone(),
