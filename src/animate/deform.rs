@@ -26,7 +26,8 @@
 //!
 //! [`CompiledMesh`] precomputes, per vertex, the integral at every border (already scaled by
 //! u), so a frame costs one interval search per table and one multiply-add per vertex:
-//! `disp = C_j + (F - I_j) u D_j`.
+//! `disp = C_j + (F - I_j) u D_j`; in an interval with 0 as a border `C` drops out
+//! (`disp = u D_j F`, [`CompiledMesh::from_zero`]), and the engine reads only the slopes.
 
 use glam::{Vec3, Vec3A};
 
@@ -227,6 +228,16 @@ impl CompiledMesh {
         let cum = range.clone().and_then(|r| self.cum.get(r)).unwrap_or(&[]);
         let slope = range.and_then(|r| self.slope.get(r)).unwrap_or(&[]);
         (&self.coord_index, cum, slope)
+    }
+
+    /// For a segment in an interval with 0 as a border: F there (after clamping), since the
+    /// integral from 0 is then the slope times F (`disp = u D_j F`, seed eq. 10 on either
+    /// side of 0), and the engine's inner loop need not read the integrals
+    /// ([`CompiledMesh::interval`]'s second slice). None for other intervals.
+    pub fn from_zero(&self, s: Segment) -> Option<f32> {
+        let lo = *self.borders.get(s.interval)?;
+        let touches = lo == 0.0 || self.borders.get(s.interval + 1) == Some(&0.0);
+        touches.then(|| (lo + f64::from(s.offset)) as f32)
     }
 
     /// `(vertex index, cum, slope)` rows of segment `s`, for the engine's inner loop.

@@ -486,6 +486,11 @@ impl Engine {
             } else {
                 Accumulate::Plain
             };
+            if let (Accumulate::Plain, Some(t)) = (mode, d.mesh.from_zero(seg)) {
+                // disp = slope x F: the integrals are not read (half the memory traffic).
+                accumulate_slope(&mut g.acc, &d.local, slope, t);
+                continue;
+            }
             accumulate(&mut g.acc, &mut g.priority, (&d.local, cum, slope), seg.offset, stamp, mode);
         }
         for (gi, g) in sc.geoms.iter_mut().enumerate() {
@@ -729,6 +734,28 @@ fn hand_off(rig: &Rig, drives: &mut Vec<DrivenField>, handed: &mut Vec<DrivenFie
         }
         !off
     });
+}
+
+/// Add `slope * f` of every row to its movable vertex's sum: [`accumulate`]'s plain mode for
+/// an interval with a border at 0 ([`CompiledMesh::from_zero`]).
+#[inline]
+fn accumulate_slope(acc: &mut [Vec3A], index: &[u32], slope: &[Vec3A], f: f32) {
+    let (i2, d2) = (index.chunks_exact(2), slope.chunks_exact(2));
+    let pairs = i2.len().min(d2.len());
+    for (i, d) in i2.zip(d2) {
+        let (&[i0, i1], &[d0, d1]) = (i, d) else { continue };
+        if let Some(a) = acc.get_mut(i0 as usize) {
+            *a += d0 * f;
+        }
+        if let Some(a) = acc.get_mut(i1 as usize) {
+            *a += d1 * f;
+        }
+    }
+    for (&v, &d) in index.iter().zip(slope).skip(2 * pairs) {
+        if let Some(a) = acc.get_mut(v as usize) {
+            *a += d * f;
+        }
+    }
 }
 
 /// How one table's rows enter the accumulators ([`HighLevelMix::LowLevelPriority`]).
