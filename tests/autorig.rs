@@ -138,18 +138,20 @@ struct Figures {
     right_lid_mm: f32,
 }
 
-fn pose_offset(avatar: &Avatar, fap: u8, value: f64, at: Vec3) -> Vec3 {
-    // The skin vertex nearest `at`, in the neutral and the posed mesh.
-    let (inst, k) = avatar
+fn pose_offset(avatar: &Avatar, skin: &str, fap: u8, value: f64, at: Vec3) -> Vec3 {
+    // The skin vertex nearest `at` (the known point is a skin vertex: distance ~0), in the
+    // neutral and the posed mesh.
+    let (inst, k, d) = avatar
         .instances
         .iter()
         .enumerate()
+        .filter(|(_, inst)| avatar.geometries[inst.geometry].name == skin)
         .flat_map(|(i, inst)| {
             avatar.geometries[inst.geometry].positions.iter().enumerate().map(move |(k, p)| (i, k, p.distance(at)))
         })
         .min_by(|a, b| a.2.total_cmp(&b.2))
-        .map(|(i, k, _)| (i, k))
         .unwrap();
+    assert!(d < 1e-3 * at.length().max(1.0), "no skin vertex at {at}: nearest {d} away");
     let mut engine = Engine::new(avatar).unwrap();
     let rest = engine.update(&FapState::default()).meshes[inst].positions[k];
     let mut state = FapState::default();
@@ -170,13 +172,64 @@ fn measure(head: &Head, auto: &AutoRig) -> Figures {
             }
         }
     }
+    if std::env::var("FBA_AUTORIG_VERBOSE").is_ok() {
+        let mut sorted = errs.clone();
+        sorted.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let (q, c) = (auto.located.rotation, auto.located.centre);
+        let _ = (q, c);
+        for (e, l) in sorted.iter().take(12) {
+            let got = match auto.located.points.points.get(l) {
+                Some(Some(PointRef::Coords(c))) => Vec3::from_array(*c),
+                _ => Vec3::ZERO,
+            };
+            let d = (got - known[l]) * mm;
+            println!("  {l}: {e:.1} mm (dx {:.1} dy {:.1} dz {:.1})", d.x, d.y, d.z);
+        }
+        for f in &auto.rig.report.faps {
+            if [19, 20, 21, 22, 3].contains(&f.fap) {
+                println!(
+                    "  FAP {} {:?} {} anchor {:?} meshes {:?}",
+                    f.fap,
+                    f.status,
+                    f.note,
+                    f.anchor,
+                    f.meshes.iter().map(|m| (m.mesh.clone(), m.vertices)).collect::<Vec<_>>()
+                );
+            }
+        }
+        let a = &auto.rig.avatar;
+        let skin = auto.located.points.skin.clone().unwrap();
+        let sg = a.geometries.iter().position(|g| g.name == skin).unwrap();
+        for f in auto.rig.report.faps.iter().filter(|f| f.fap == 19) {
+            let an = f.anchor.as_ref().unwrap();
+            let p = a.geometries[an.geometry].positions[an.vertex as usize];
+            let off = pose_offset(a, &skin, 19, 512.0, p);
+            println!(
+                "  FAP 19 anchor at {:?} (known 3.1 {:?}, {:.1} mm away) moves {:?} mm",
+                p,
+                known["3.1"],
+                p.distance(known["3.1"]) * mm,
+                off * mm
+            );
+            let got = match auto.located.points.points.get("3.1") {
+                Some(Some(PointRef::Coords(c))) => Vec3::from_array(*c),
+                _ => Vec3::ZERO,
+            };
+            println!("  located 3.1 {:?}: {:?} mm from known", got, (got - known["3.1"]) * mm);
+            let _ = sg;
+        }
+        println!("  fapu {:?} regions {:?}", auto.rig.report.fapu, auto.rig.report.skin_regions);
+        println!("  roles {:?}", auto.located.points.parts);
+        println!("  messages {:?}", auto.located.messages);
+    }
     let compared = errs.len();
     let mean_mm = errs.iter().map(|e| e.0).sum::<f32>() / compared.max(1) as f32;
     let (max_mm, worst) = errs.iter().cloned().max_by(|a, b| a.0.total_cmp(&b.0)).unwrap_or((0.0, String::new()));
     let a = &auto.rig.avatar;
-    let jaw = pose_offset(a, 3, 512.0, known["2.1"]);
-    let left = pose_offset(a, 19, 512.0, known["3.1"]);
-    let right = pose_offset(a, 19, 512.0, known["3.2"]);
+    let skin = auto.located.points.skin.clone().unwrap();
+    let jaw = pose_offset(a, &skin, 3, 512.0, known["2.1"]);
+    let left = pose_offset(a, &skin, 19, 512.0, known["3.1"]);
+    let right = pose_offset(a, &skin, 19, 512.0, known["3.2"]);
     Figures {
         mean_mm,
         max_mm,
