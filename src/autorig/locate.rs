@@ -65,17 +65,60 @@ pub struct Pass {
     pub messages: Vec<String>,
 }
 
-/// The avatar drawn for the landmark pipeline: every mesh skin-toned except `dark` ones.
-pub fn render_avatar(geometries: &[Geometry], dark: &[usize]) -> Avatar {
-    let mut geometries = geometries.to_vec();
-    for (i, g) in geometries.iter_mut().enumerate() {
-        let rgb = if dark.contains(&i) { Vec3::splat(0.12) } else { SKIN };
-        g.material = Material { diffuse: rgb, specular: Vec3::splat(0.05), shininess: 0.1, ..Material::default() };
+/// An eyeball as drawn on the render: its pieces, centre and radius (the gaze is +z).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaintedEye {
+    /// Geometry indices of its pieces.
+    pub pieces: Vec<usize>,
+    /// Centre.
+    pub centre: Vec3,
+    /// Radius.
+    pub radius: f32,
+}
+
+/// Colour of the sclera and of the iris on the render.
+const SCLERA: Vec3 = Vec3::new(0.92, 0.90, 0.88);
+const IRIS: Vec3 = Vec3::new(0.20, 0.13, 0.10);
+/// The iris: the cap of the eyeball within this many radii of the gaze axis.
+const IRIS_RADIUS: f32 = 0.5;
+
+fn flat(rgb: Vec3) -> Material {
+    Material { diffuse: rgb, specular: Vec3::splat(0.05), shininess: 0.1, ..Material::default() }
+}
+
+/// The avatar drawn for the landmark pipeline: every mesh skin-toned, except the eyeballs
+/// `eyes`: white, with a dark iris cap facing +z (each eye piece is drawn as two geometries,
+/// so the avatar's geometry indices are not the input's: cast onto the input's geometries).
+pub fn render_avatar(geometries: &[Geometry], eyes: &[PaintedEye]) -> Avatar {
+    let mut out = Vec::with_capacity(geometries.len() + eyes.len());
+    for (i, g) in geometries.iter().enumerate() {
+        let mut g = g.clone();
         g.corner_uvs = None;
+        match eyes.iter().find(|e| e.pieces.contains(&i)) {
+            Some(eye) => {
+                let iris_cos = (1.0 - IRIS_RADIUS * IRIS_RADIUS).sqrt();
+                let in_iris = |t: &[u32; 3]| {
+                    let c = t.iter().filter_map(|&v| g.positions.get(v as usize)).copied().sum::<Vec3>() / 3.0;
+                    (c - eye.centre).try_normalize().is_some_and(|d| d.z > iris_cos)
+                };
+                let (iris, sclera): (Vec<[u32; 3]>, Vec<[u32; 3]>) = g.triangles.iter().partition(|t| in_iris(t));
+                let mut dark = g.clone();
+                dark.triangles = iris;
+                dark.material = flat(IRIS);
+                g.triangles = sclera;
+                g.material = flat(SCLERA);
+                out.push(dark);
+                out.push(g);
+            }
+            None => {
+                g.material = flat(SKIN);
+                out.push(g);
+            }
+        }
     }
-    let instances = (0..geometries.len()).map(|g| MeshInstance { geometry: g, parent: None }).collect();
+    let instances = (0..out.len()).map(|g| MeshInstance { geometry: g, parent: None }).collect();
     Avatar {
-        geometries,
+        geometries: out,
         transforms: Vec::new(),
         instances,
         feature_points: vec![None; crate::fap::NUM_FEATURE_POINTS],
@@ -90,14 +133,38 @@ pub fn front_camera(lo: Vec3, hi: Vec3, scene: (Vec3, Vec3)) -> Camera {
     Camera::framing(lo, hi, Vec3::Z, Vec3::Y, 1.0, scene)
 }
 
-/// One pass: render, locate, cast. Points cast on the meshes `targets` accepts; the pupils
-/// 3.5 / 3.6 on any mesh.
+/// How the eyelid middles 3.1-3.4 are cast: onto the skin only, the ray stepped away from
+/// the eye opening (up for the upper lid, down for the lower) until the skin it hits lies in
+/// front of the eyeball's centre: the lid, not the socket behind the opening nor the eyeball.
+#[derive(Clone, Copy, Debug)]
+pub struct LidCast {
+    /// The skin geometry.
+    pub skin: usize,
+    /// Left and right eyeball (centre, radius), if found.
+    pub eyes: [Option<(Vec3, f32)>; 2],
+}
+
+/// Largest step (pixels) a lid point's ray is moved off the opening.
+const LID_STEPS: usize = 40;
+const LID_STEP_PX: f32 = 0.5;
+
+fn lid_of(id: FeaturePointId) -> Option<(bool, usize)> {
+    use crate::fap::tables::fp;
+    [(fp(3, 1), true, 0), (fp(3, 2), true, 1), (fp(3, 3), false, 0), (fp(3, 4), false, 1)]
+        .into_iter()
+        .find(|(f, _, _)| *f == id)
+        .map(|(_, up, side)| (up, side))
+}
+
+/// One pass: render `avatar`, locate, cast onto `geometries` (any mesh; the lid middles as
+/// `lids` says when given).
 pub fn pass(
     estimator: &Estimator,
     avatar: &Avatar,
+    geometries: &[Geometry],
     camera: Camera,
     side: u32,
-    targets: &dyn Fn(usize) -> bool,
+    lids: Option<&LidCast>,
 ) -> Result<Pass, AutorigError> {
     let options = RenderOptions { width: side, height: side, supersample: 2, ..RenderOptions::default() };
     let mut renderer =
@@ -112,12 +179,27 @@ pub fn pass(
     let mut points = BTreeMap::new();
     let mut missed = Vec::new();
     for (id, px) in located.points.iter() {
-        let pupil = id == crate::fap::tables::fp(3, 5) || id == crate::fap::tables::fp(3, 6);
+        let lid = lids.and_then(|l| {
+            let (up, s) = lid_of(id)?;
+            let (c, _) = (*l.eyes.get(s)?)?;
+            Some((l.skin, up, c))
+        });
+        let hit = match lid {
+            Some((skin, up, centre)) => (0..=LID_STEPS).find_map(|k| {
+                let dy = if up { -(k as f32) * LID_STEP_PX } else { k as f32 * LID_STEP_PX };
+                pixel_ray(&camera, side, side, px + Vec2::new(0.0, dy))
+                    .and_then(|ray| first_hit(&ray, geometries, |g| g == skin))
+                    .filter(|h| h.point.z > centre.z)
+            }),
+            None => None,
+        };
         // A point on an opening's rim (a lip corner) may fall in the gap: the nearest ray
         // within a few pixels that hits is taken.
-        let hit = RING.iter().find_map(|&(dx, dy)| {
-            pixel_ray(&camera, side, side, px + Vec2::new(dx, dy))
-                .and_then(|ray| first_hit(&ray, &avatar.geometries, |g| pupil || targets(g)))
+        let hit = hit.or_else(|| {
+            RING.iter().find_map(|&(dx, dy)| {
+                pixel_ray(&camera, side, side, px + Vec2::new(dx, dy))
+                    .and_then(|ray| first_hit(&ray, geometries, |_| true))
+            })
         });
         match hit {
             Some(h) => {

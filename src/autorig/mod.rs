@@ -119,6 +119,22 @@ fn upright(points: &BTreeMap<FeaturePointId, Vec3>) -> Result<Quat, AutorigError
     Ok(Quat::from_mat3(&Mat3::from_cols(x, y, z)).inverse())
 }
 
+/// The points [`roles::find_roles`] reads.
+fn role_points(pts: &BTreeMap<FeaturePointId, Vec3>) -> Result<roles::RolePoints, AutorigError> {
+    let need = |g, i| {
+        pts.get(&fp(g, i)).copied().ok_or_else(|| {
+            AutorigError::NotAHead(format!("feature point {g}.{i} has no surface under it on the front render"))
+        })
+    };
+    Ok(roles::RolePoints {
+        pupils: [need(3, 5)?, need(3, 6)?],
+        corners: [need(2, 4)?, need(2, 5)?],
+        lips: [need(2, 2)?, need(2, 3)?],
+        nose: need(9, 15)?,
+        chin: need(2, 1)?,
+    })
+}
+
 fn positions(pass: &locate::Pass) -> BTreeMap<FeaturePointId, Vec3> {
     pass.points.iter().map(|(id, c)| (*id, c.position)).collect()
 }
@@ -141,7 +157,7 @@ pub fn auto_rig(
     // Pass 1: the whole model, as given.
     let avatar = locate::render_avatar(&geos, &[]);
     let cam = locate::front_camera(scene.0, scene.1, scene);
-    let first = locate::pass(&estimator, &avatar, cam, RENDER_SIDE, &|_| true)?;
+    let first = locate::pass(&estimator, &avatar, &geos, cam, RENDER_SIDE, None)?;
     let q = upright(&positions(&first))?;
     let turn_deg = q.angle_between(Quat::IDENTITY).to_degrees();
     if turn_deg > MAX_TURN_DEG {
@@ -154,32 +170,42 @@ pub fn auto_rig(
     rotate(&mut geos, q, centre);
     messages.push(format!("head turned by {turn_deg:.1} degrees into the MPEG-4 frame"));
 
-    // Pass 2: upright, framed on the face found (the cast points, with a margin).
-    let face: Vec<Vec3> = first.points.values().map(|c| centre + q * (c.position - centre)).collect();
-    let (lo, hi) = face.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(l, h), p| (l.min(*p), h.max(*p)));
+    // Pass 2: upright, framed on the face found (the cast points, with a margin), the eyeballs
+    // found from the first pass drawn white with a dark iris (the lids' contour shows).
+    let turned: BTreeMap<FeaturePointId, Vec3> =
+        first.points.iter().map(|(id, c)| (*id, centre + q * (c.position - centre))).collect();
+    let (lo, hi) =
+        turned.values().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(l, h), p| (l.min(*p), h.max(*p)));
     let pad = (hi - lo) * 0.15;
     let scene = bounds(&geos).unwrap_or(scene);
-    let avatar = locate::render_avatar(&geos, &[]);
-    let second =
-        locate::pass(&estimator, &avatar, locate::front_camera(lo - pad, hi + pad, scene), RENDER_SIDE, &|_| true)?;
+    let early = roles::find_roles(&geos, skin, &role_points(&turned)?);
+    let painted: Vec<locate::PaintedEye> = [PartRole::LeftEye, PartRole::RightEye]
+        .iter()
+        .filter_map(|role| {
+            let pieces = early.get(role)?.clone();
+            let (c, r) = roles::ball(geos.get(*pieces.first()?)?)?;
+            Some(locate::PaintedEye { pieces, centre: c, radius: r })
+        })
+        .collect();
+    let ball_of =
+        |role: PartRole| early.get(&role).and_then(|v| v.first()).and_then(|&g| geos.get(g)).and_then(roles::ball);
+    let lids = locate::LidCast { skin, eyes: [ball_of(PartRole::LeftEye), ball_of(PartRole::RightEye)] };
+    let avatar = locate::render_avatar(&geos, &painted);
+    let second = locate::pass(
+        &estimator,
+        &avatar,
+        &geos,
+        locate::front_camera(lo - pad, hi + pad, scene),
+        RENDER_SIDE,
+        Some(&lids),
+    )?;
     messages.extend(second.messages.iter().cloned());
     if !second.missed.is_empty() {
         let names: Vec<String> = second.missed.iter().map(|id| id.to_string()).collect();
         messages.push(format!("no surface under points {}", names.join(", ")));
     }
     let mut pts = positions(&second);
-    let need = |pts: &BTreeMap<FeaturePointId, Vec3>, g, i| {
-        pts.get(&fp(g, i)).copied().ok_or_else(|| {
-            AutorigError::NotAHead(format!("feature point {g}.{i} has no surface under it on the front render"))
-        })
-    };
-    let rp = roles::RolePoints {
-        pupils: [need(&pts, 3, 5)?, need(&pts, 3, 6)?],
-        corners: [need(&pts, 2, 4)?, need(&pts, 2, 5)?],
-        lips: [need(&pts, 2, 2)?, need(&pts, 2, 3)?],
-        nose: need(&pts, 9, 15)?,
-        chin: need(&pts, 2, 1)?,
-    };
+    let rp = role_points(&pts)?;
     if !(rp.pupils[0].y > rp.lips[0].y && rp.lips[0].y > rp.chin.y && rp.pupils[0].x > rp.pupils[1].x) {
         return Err(AutorigError::NotAHead("the located eyes, mouth and chin are not in a face's order".into()));
     }

@@ -8,9 +8,10 @@
 //!    radius, its radius between [`EYE_RADIUS`] of ES0 (the sclera, iris and pupil caps of one eye
 //!    all qualify; the largest comes first, a piece whose name says `pupil` gets FAPs 29/30);
 //!    teeth and tongue are pieces inside the mouth box (between the mouth corners, from the
-//!    nose bottom 9.15 to the chin 2.1, behind the lips): above the mouth line = upper teeth,
-//!    below = lower teeth when hollow (an arch: its box centre is far from its vertices), else
-//!    tongue. Everything else stays a passive mesh that moves with the head.
+//!    nose bottom 9.15 to the chin 2.1, behind the lips): a hollow piece (an arch: its box
+//!    centre is far from its vertices) is teeth, the upper arch the higher one (a closed
+//!    mouth's lower arch reaches above the lip line); a solid piece of radius at least
+//!    [`TONGUE_RADIUS`] ES0 is the tongue, a smaller one a tooth (by the mouth line). Everything else stays a passive mesh that moves with the head.
 
 use std::collections::BTreeMap;
 
@@ -22,7 +23,11 @@ use crate::rig::PartRole;
 /// Accepted eyeball radius, as fractions of ES0 (pupil distance; a human eye is about 0.2).
 pub const EYE_RADIUS: (f32, f32) = (0.05, 0.35);
 /// An arch's box centre lies further than this fraction of its box diagonal from its vertices.
-pub const HOLLOW: f32 = 0.18;
+pub const HOLLOW: f32 = 0.12;
+/// A solid piece in the mouth this large (fraction of ES0) is the tongue; smaller, a tooth.
+pub const TONGUE_RADIUS: f32 = 0.15;
+/// Two arches whose box centres differ by less than this (fraction of ES0) go by the mouth line.
+pub const ARCH_SPREAD: f32 = 0.05;
 
 /// Split every geometry into its connected pieces (in order of their first triangle); a piece
 /// keeps the name (with `#k` after the first), material and flags of its mesh. Vertices no
@@ -122,6 +127,14 @@ fn bounds(g: &Geometry) -> Option<(Vec3, Vec3)> {
     Some(g.positions.iter().fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))))
 }
 
+/// An eyeball's sphere as the rig takes it: its box centre and the larger of its half width
+/// and half height.
+pub fn ball(g: &Geometry) -> Option<(Vec3, f32)> {
+    let (lo, hi) = bounds(g)?;
+    let h = (hi - lo) * 0.5;
+    Some(((lo + hi) * 0.5, h.x.max(h.y)))
+}
+
 /// The points [`find_roles`] reads (positions in the face frame).
 #[derive(Clone, Copy, Debug)]
 pub struct RolePoints {
@@ -145,6 +158,7 @@ pub fn find_roles(geometries: &[Geometry], skin: usize, p: &RolePoints) -> BTree
     let (x_lo, x_hi) = (p.corners[0].x.min(p.corners[1].x), p.corners[0].x.max(p.corners[1].x));
     let margin = 0.5 * (x_hi - x_lo);
     let mut roles: BTreeMap<PartRole, Vec<(f32, usize)>> = BTreeMap::new();
+    let mut arches: Vec<(f32, f32, usize)> = Vec::new();
     for (i, g) in geometries.iter().enumerate() {
         if i == skin {
             continue;
@@ -169,16 +183,24 @@ pub fn find_roles(geometries: &[Geometry], skin: usize, p: &RolePoints) -> BTree
         if !in_mouth {
             continue;
         }
-        let role = if c.y >= line_y {
-            PartRole::UpperTeeth
+        let gap = g.positions.iter().map(|q| q.distance(c)).fold(f32::MAX, f32::min);
+        if gap > HOLLOW * (hi - lo).length() {
+            arches.push((c.y, r, i));
+        } else if r >= TONGUE_RADIUS * es0 {
+            roles.entry(PartRole::Tongue).or_default().push((r, i));
         } else {
-            let gap = g.positions.iter().map(|q| q.distance(c)).fold(f32::MAX, f32::min);
-            if gap > HOLLOW * (hi - lo).length() {
-                PartRole::LowerTeeth
-            } else {
-                PartRole::Tongue
-            }
-        };
+            // A single tooth: by the mouth line.
+            let role = if c.y >= line_y { PartRole::UpperTeeth } else { PartRole::LowerTeeth };
+            roles.entry(role).or_default().push((r, i));
+        }
+    }
+    // The arches: with two or more, the upper teeth are those above the middle of their box
+    // centres' span (a closed mouth's lower arch reaches above the lip line); one alone goes by
+    // the mouth line.
+    let (y_lo, y_hi) = arches.iter().fold((f32::MAX, f32::MIN), |(l, h), a| (l.min(a.0), h.max(a.0)));
+    let split = if arches.len() >= 2 && y_hi - y_lo > ARCH_SPREAD * es0 { 0.5 * (y_lo + y_hi) } else { line_y };
+    for (y, r, i) in arches {
+        let role = if y >= split { PartRole::UpperTeeth } else { PartRole::LowerTeeth };
         roles.entry(role).or_default().push((r, i));
     }
     roles
