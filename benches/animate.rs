@@ -7,10 +7,14 @@
 //! * `synthetic`: the rigged head of `fba::animate::fixture` (`FixtureSize::BENCH`, 6,004
 //!   world vertices, every low-level FAP rigged on a 70 x 70 grid).
 //!
-//! Frames: `fixture::busy_frame(k)`, all 66 low-level FAPs set and changing every frame.
+//! * `human`: `samples/human.wrl` (the MakeHuman body with its face tables), face tables only:
+//!   FAPs 48-50 (head rotation) are left at 0, since a body's head turns on the skeleton.
+//!
+//! Frames: `fixture::busy_frame(k)`, all 66 low-level FAPs set and changing every frame (63 for
+//! the human: 48-50 at 0).
 //!
 //! Load-independent figure: `FBA_ANIMATE_DRIVER=<frames>` makes the bench binary pose that
-//! many frames of the sample avatar (after one warm-up frame) and exit without criterion, for
+//! many frames of the sample avatar (the human with `FBA_ANIMATE_HUMAN=1`; after one warm-up frame) and exit without criterion, for
 //! `valgrind --tool=callgrind` (see BENCHMARKS.md, `## animate (engine)`).
 
 use std::path::Path;
@@ -37,9 +41,23 @@ fn describe(name: &str, avatar: &Avatar) {
     );
 }
 
-fn bench_avatar(c: &mut Criterion, name: &str, avatar: &Avatar) {
+fn human_avatar() -> Avatar {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/human.wrl");
+    Avatar::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `busy_frame(k)` with FAPs 48-50 (head pitch, yaw, roll) at 0.
+fn face_frame(k: u32) -> fba::fap::FapFrame {
+    let mut f = fixture::busy_frame(k);
+    for n in 48..=50 {
+        f.set(n, 0);
+    }
+    f
+}
+
+fn bench_avatar(c: &mut Criterion, name: &str, avatar: &Avatar, frame: fn(u32) -> fba::fap::FapFrame) {
     describe(name, avatar);
-    let frames: Vec<_> = (0..64).map(fixture::busy_frame).collect();
+    let frames: Vec<_> = (0..64).map(frame).collect();
     let states: Vec<FapState> = frames.iter().map(FapState::from).collect();
     let mut group = c.benchmark_group(format!("animate_{name}"));
     group.throughput(Throughput::Elements(1));
@@ -82,11 +100,14 @@ fn bench_avatar(c: &mut Criterion, name: &str, avatar: &Avatar) {
     group.finish();
 }
 
-/// `FBA_ANIMATE_DRIVER=<frames>`: pose that many frames of the sample avatar, no criterion.
+/// `FBA_ANIMATE_DRIVER=<frames>`: pose that many frames of the sample avatar (of the human's
+/// face with `FBA_ANIMATE_HUMAN=1`), no criterion.
 fn driver(frames: u32) {
-    let avatar = sample_avatar();
-    describe("sample", &avatar);
-    let states: Vec<FapState> = (0..64).map(|k| FapState::from(&fixture::busy_frame(k))).collect();
+    let human = std::env::var_os("FBA_ANIMATE_HUMAN").is_some();
+    let (avatar, frame): (Avatar, fn(u32) -> fba::fap::FapFrame) =
+        if human { (human_avatar(), face_frame) } else { (sample_avatar(), fixture::busy_frame) };
+    describe(if human { "human" } else { "sample" }, &avatar);
+    let states: Vec<FapState> = (0..64).map(|k| FapState::from(&frame(k))).collect();
     let mut engine = Engine::new(&avatar).expect("avatar is valid");
     black_box(engine.update(&states[63]).meshes.len());
     let mut sum = 0.0f32;
@@ -103,7 +124,8 @@ fn main() {
         return;
     }
     let mut c = Criterion::default().configure_from_args();
-    bench_avatar(&mut c, "sample", &sample_avatar());
-    bench_avatar(&mut c, "synthetic", &fixture::synthetic_head(FixtureSize::BENCH));
+    bench_avatar(&mut c, "sample", &sample_avatar(), fixture::busy_frame);
+    bench_avatar(&mut c, "synthetic", &fixture::synthetic_head(FixtureSize::BENCH), fixture::busy_frame);
+    bench_avatar(&mut c, "human", &human_avatar(), face_frame);
     c.final_summary();
 }

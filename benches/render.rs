@@ -5,6 +5,9 @@
 //! machine is shared, so wall time mostly measures the wait for a core. Image encoding is not
 //! part of the frame (the picture buffer is reused, as `fba play` does).
 //!
+//! The human (`samples/human.wrl`, the MakeHuman body with its face tables) is rendered with
+//! the camera `fba render` uses by default (`Renderer::new`: framed on the face).
+//!
 //! The synthetic face (`render::synthetic`, 90 segments, 5,864 vertices) is kept as a second
 //! subject: it fills more of the picture than the sample avatar.
 
@@ -53,6 +56,13 @@ fn bench_render(c: &mut Criterion) {
     eprintln!("sample avatar: {vertices} vertices, {} meshes", avatar.instances.len());
     let pose = neutral_pose(&avatar);
     bench_subject(c, "sample_avatar", &avatar, &pose);
+
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/human.wrl");
+    let avatar = Avatar::load(&path).expect("samples/human.wrl loads");
+    let vertices: usize = avatar.instances.iter().map(|i| avatar.geometries[i.geometry].positions.len()).sum();
+    eprintln!("human: {vertices} vertices, {} meshes", avatar.instances.len());
+    let pose = neutral_pose(&avatar);
+    bench_subject(c, "human", &avatar, &pose);
 
     let avatar = synthetic::avatar(&synthetic::Options { segments: 90, ..Default::default() });
     let pose = neutral_pose(&avatar);
