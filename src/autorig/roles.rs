@@ -211,3 +211,98 @@ pub fn find_roles(geometries: &[Geometry], skin: usize, p: &RolePoints) -> BTree
         })
         .collect()
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+
+    fn geo(name: &str, positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Geometry {
+        Geometry {
+            name: name.into(),
+            coord_def: None,
+            positions,
+            triangles,
+            corner_uvs: None,
+            normals: None,
+            crease_angle: 0.0,
+            solid: false,
+            material: Default::default(),
+        }
+    }
+
+    /// A lat-long sphere (its vertices all `r` from its box centre: hollow by the rule).
+    fn sphere(name: &str, c: Vec3, r: f32) -> Geometry {
+        let (lat, lon) = (8u32, 12u32);
+        let mut p = Vec::new();
+        for i in 0..=lat {
+            for j in 0..lon {
+                let (th, ph) =
+                    (std::f32::consts::PI * i as f32 / lat as f32, std::f32::consts::TAU * j as f32 / lon as f32);
+                p.push(c + r * Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()));
+            }
+        }
+        let mut t = Vec::new();
+        for i in 0..lat {
+            for j in 0..lon {
+                let v = |a: u32, b: u32| a * lon + b % lon;
+                t.push([v(i, j), v(i + 1, j), v(i + 1, j + 1)]);
+                t.push([v(i, j), v(i + 1, j + 1), v(i, j + 1)]);
+            }
+        }
+        geo(name, p, t)
+    }
+
+    /// A solid lump: a sphere with its centre as a vertex too (the tongue's many inner
+    /// vertices, in short).
+    fn blob(name: &str, c: Vec3, r: f32) -> Geometry {
+        let mut g = sphere(name, c, r);
+        g.positions.push(c);
+        let n = g.positions.len() as u32 - 1;
+        g.triangles.push([n, 0, 1]);
+        g
+    }
+
+    /// A horseshoe band (an arch of teeth) opening backward, centred on `c` in x, front at `c.z`.
+    fn arch(name: &str, c: Vec3, r: f32, h: f32) -> Geometry {
+        let k = 10u32;
+        let mut p = Vec::new();
+        for i in 0..=k {
+            let a = std::f32::consts::PI * i as f32 / k as f32;
+            let q = Vec3::new(c.x + r * a.cos(), c.y, c.z - r + r * a.sin());
+            p.push(q);
+            p.push(q + Vec3::Y * h);
+        }
+        let t = (0..k).flat_map(|i| [[2 * i, 2 * i + 1, 2 * i + 2], [2 * i + 1, 2 * i + 3, 2 * i + 2]]).collect();
+        geo(name, p, t)
+    }
+
+    #[test]
+    fn eyes_arches_and_tongue_are_told_apart() {
+        // A face 1 unit wide: pupils 0.6 apart at y = 1, lips at y = 0, chin at -0.5.
+        let p = RolePoints {
+            pupils: [Vec3::new(0.3, 1.0, 1.0), Vec3::new(-0.3, 1.0, 1.0)],
+            corners: [Vec3::new(0.25, 0.0, 0.9), Vec3::new(-0.25, 0.0, 0.9)],
+            lips: [Vec3::new(0.0, 0.01, 1.0), Vec3::new(0.0, -0.01, 1.0)],
+            nose: Vec3::new(0.0, 0.4, 1.1),
+            chin: Vec3::new(0.0, -0.5, 0.9),
+        };
+        let geos = vec![
+            sphere("skin", Vec3::new(0.0, 0.5, 0.0), 1.0),
+            sphere("l", Vec3::new(0.3, 1.0, 0.9), 0.12),
+            sphere("r", Vec3::new(-0.3, 1.0, 0.9), 0.12),
+            // Closed mouth: the lower arch reaches above the lip line, its centre too.
+            arch("up", Vec3::new(0.0, 0.05, 0.95), 0.2, 0.15),
+            arch("low", Vec3::new(0.0, -0.1, 0.93), 0.19, 0.16),
+            blob("tongue", Vec3::new(0.0, 0.02, 0.75), 0.12),
+        ];
+        let roles = find_roles(&geos, 0, &p);
+        assert_eq!(roles.get(&PartRole::LeftEye), Some(&vec![1]));
+        assert_eq!(roles.get(&PartRole::RightEye), Some(&vec![2]));
+        assert_eq!(roles.get(&PartRole::UpperTeeth), Some(&vec![3]), "{roles:?}");
+        assert_eq!(roles.get(&PartRole::LowerTeeth), Some(&vec![4]), "{roles:?}");
+        assert_eq!(roles.get(&PartRole::Tongue), Some(&vec![5]), "{roles:?}");
+        let (c, r) = ball(&geos[1]).unwrap();
+        assert!(c.distance(Vec3::new(0.3, 1.0, 0.9)) < 1e-5 && (r - 0.12).abs() < 1e-5, "{c} {r}");
+    }
+}
