@@ -210,3 +210,44 @@ pub fn pass(
     }
     Ok(Pass { camera, image, points, missed, messages: located.messages })
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_eyeball_is_drawn_as_sclera_and_a_front_iris() {
+        // Two triangles of one "eyeball" piece: one in front (+z), one on the side.
+        let g = Geometry {
+            name: "eye".into(),
+            coord_def: None,
+            positions: vec![
+                Vec3::new(-0.1, -0.1, 1.0),
+                Vec3::new(0.1, -0.1, 1.0),
+                Vec3::new(0.0, 0.1, 1.0),
+                Vec3::new(1.0, -0.1, -0.1),
+                Vec3::new(1.0, -0.1, 0.1),
+                Vec3::new(1.0, 0.1, 0.0),
+            ],
+            triangles: vec![[0, 1, 2], [3, 4, 5]],
+            corner_uvs: None,
+            normals: None,
+            crease_angle: 0.0,
+            solid: false,
+            material: Material::default(),
+        };
+        let skin = Geometry { name: "skin".into(), ..g.clone() };
+        let eye = PaintedEye { pieces: vec![1], centre: Vec3::ZERO, radius: 1.0 };
+        let a = render_avatar(&[skin, g], &[eye]);
+        assert_eq!(a.geometries.len(), 3);
+        assert_eq!(a.geometries[0].material.diffuse, SKIN);
+        assert_eq!((a.geometries[1].material.diffuse, a.geometries[1].triangles.clone()), (IRIS, vec![[0, 1, 2]]));
+        assert_eq!((a.geometries[2].material.diffuse, a.geometries[2].triangles.clone()), (SCLERA, vec![[3, 4, 5]]));
+        assert_eq!(a.instances.len(), 3);
+        use crate::fap::tables::fp;
+        assert_eq!(lid_of(fp(3, 1)), Some((true, 0)));
+        assert_eq!(lid_of(fp(3, 4)), Some((false, 1)));
+        assert_eq!(lid_of(fp(3, 5)), None);
+    }
+}
