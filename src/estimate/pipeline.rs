@@ -190,6 +190,21 @@ impl Estimator {
         })
     }
 
+    /// The iris model (the video tracker runs it only where the eyes changed).
+    pub fn iris_model(&self) -> &IrisModel {
+        &self.iris
+    }
+
+    /// `located` with these irises: its points again from its mesh and the irises' centres
+    /// and eye contours (the video tracker's irises carried over from an earlier frame).
+    pub fn with_irises(&self, mut located: Located, irises: Irises) -> Located {
+        if let Some(mesh) = &located.mesh {
+            located.points = mesh_points(mesh, Some(&irises));
+            located.irises = Some(irises);
+        }
+        located
+    }
+
     /// Locate the feature points of a given detection.
     pub fn locate_detection(
         &self,

@@ -17,6 +17,7 @@
 
 pub mod decode;
 pub mod eval;
+pub mod eyes;
 pub mod probe;
 pub mod run;
 pub mod smooth;

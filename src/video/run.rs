@@ -98,6 +98,8 @@ pub struct VideoReport {
     pub tracked: u64,
     /// Frames whose face came from the detector.
     pub detected: u64,
+    /// Frames the iris model ran on (the others carried their irises over, `video::eyes`).
+    pub iris_runs: u64,
     /// Frames that failed (held or missing).
     pub failed: u64,
     /// Wall-clock milliseconds per estimated frame, decoding included.
@@ -169,6 +171,7 @@ pub fn run(
         frames_estimated: 0,
         tracked: 0,
         detected: 0,
+        iris_runs: 0,
         failed: 0,
         ms_per_frame: 0.0,
         frames: Vec::new(),
@@ -214,6 +217,7 @@ pub fn run(
         let points = match located {
             Ok((p, t)) => {
                 fr.found = Some(t.found);
+                report.iris_runs += u64::from(t.iris_ran);
                 fr.confidence = t.confidence;
                 match t.found {
                     Found::Tracked => report.tracked += 1,

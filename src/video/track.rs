@@ -5,6 +5,7 @@
 
 use image::RgbImage;
 
+use super::eyes::{IrisCache, IrisOptions, Reuse};
 use crate::estimate::geometry::Roi;
 use crate::estimate::mesh::{roi_from_landmarks, MeshLandmarks};
 use crate::estimate::{EstimateError, Estimator, Located};
@@ -20,11 +21,19 @@ pub struct TrackOptions {
     pub min_confidence: f32,
     /// Run the iris model (pupils, eyelids from its eye contour; the blink FAPs need it).
     pub iris: bool,
+    /// On tracked frames, carry the irises over while the eyes look unchanged.
+    pub irises: IrisOptions,
 }
 
 impl Default for TrackOptions {
     fn default() -> Self {
-        TrackOptions { track: true, redetect_every: 100, min_confidence: 0.8, iris: true }
+        TrackOptions {
+            track: true,
+            redetect_every: 100,
+            min_confidence: 0.8,
+            iris: true,
+            irises: IrisOptions::default(),
+        }
     }
 }
 
@@ -44,6 +53,7 @@ pub struct Tracker {
     options: TrackOptions,
     previous: Option<MeshLandmarks>,
     since_detection: u32,
+    irises: Option<IrisCache>,
 }
 
 /// One frame's result.
@@ -55,6 +65,8 @@ pub struct Tracked {
     pub found: Found,
     /// Face presence of the mesh (0..1).
     pub confidence: f32,
+    /// The iris model ran on this frame (else its irises were carried over, or it is off).
+    pub iris_ran: bool,
 }
 
 fn inside(roi: &Roi, img: &RgbImage) -> bool {
@@ -66,26 +78,29 @@ fn inside(roi: &Roi, img: &RgbImage) -> bool {
 impl Tracker {
     /// A tracker with no face yet.
     pub fn new(options: TrackOptions) -> Self {
-        Tracker { options, previous: None, since_detection: 0 }
+        Tracker { options, previous: None, since_detection: 0, irises: None }
     }
 
     /// Forget the face (the next frame is detected).
     pub fn reset(&mut self) {
         self.previous = None;
+        self.irises = None;
     }
 
     /// Locate the face in the next frame.
     pub fn step(&mut self, est: &Estimator, img: &RgbImage) -> Result<Tracked, EstimateError> {
         let o = self.options;
+        let iris = o.iris && est.options.iris;
         let due = o.redetect_every > 0 && self.since_detection >= o.redetect_every;
         let roi = self.previous.as_ref().filter(|_| o.track && !due).and_then(roi_from_landmarks);
         if let Some(roi) = roi.filter(|r| inside(r, img)) {
-            if let Ok(located) = est.locate_roi(img, roi, o.iris) {
+            if let Ok(located) = est.locate_roi(img, roi, false) {
                 let confidence = located.mesh.as_ref().map_or(0.0, |m| m.presence);
                 if confidence >= o.min_confidence {
+                    let (located, iris_ran) = if iris { self.add_irises(est, img, located)? } else { (located, false) };
                     self.previous = located.mesh.clone();
                     self.since_detection += 1;
-                    return Ok(Tracked { located, found: Found::Tracked, confidence });
+                    return Ok(Tracked { located, found: Found::Tracked, confidence, iris_ran });
                 }
             }
         }
@@ -94,6 +109,43 @@ impl Tracker {
         let confidence = located.mesh.as_ref().map_or(0.0, |m| m.presence);
         self.previous = located.mesh.clone();
         self.since_detection = 0;
-        Ok(Tracked { located, found: Found::Detected, confidence })
+        self.irises = match (&located.mesh, located.irises) {
+            (Some(m), Some(i)) => IrisCache::new(img, m, i, false),
+            _ => None,
+        };
+        let iris_ran = located.irises.is_some();
+        Ok(Tracked { located, found: Found::Detected, confidence, iris_ran })
+    }
+
+    /// The irises of a tracked frame: carried over from the last frame the model ran on
+    /// while its eyes look the same ([`super::eyes`]), else the model's.
+    fn add_irises(
+        &mut self,
+        est: &Estimator,
+        img: &RgbImage,
+        mut located: Located,
+    ) -> Result<(Located, bool), EstimateError> {
+        let Some(mesh) = located.mesh.clone() else { return Ok((located, false)) };
+        let o = self.options.irises;
+        let decision = match self.irises.as_mut().filter(|_| o.reuse) {
+            Some(cache) => cache.reuse(img, &mesh, &o),
+            None => Reuse::Run(f32::INFINITY),
+        };
+        match decision {
+            Reuse::Carried(irises, change) => {
+                located
+                    .messages
+                    .push(format!("irises carried over (eye patches changed by {change:.2} of their contrast)"));
+                Ok((est.with_irises(located, irises), false))
+            }
+            Reuse::Run(change) => {
+                if change.is_finite() {
+                    located.messages.push(format!("iris model: an eye patch changed by {change:.2} of its contrast"));
+                }
+                let irises = est.iris_model().run(img, &mesh)?;
+                self.irises = IrisCache::new(img, &mesh, irises, change < o.max_change);
+                Ok((est.with_irises(located, irises), true))
+            }
+        }
     }
 }

@@ -1,0 +1,246 @@
+//! The iris model only where it pays (issue 20): on a tracked frame whose eyes look as they
+//! did when the iris model last ran, the irises of that frame are carried over, moved with
+//! the eye corners; the model runs again when an eye patch changed (a blink, a glance), after
+//! [`IrisOptions::max_age`] frames, or when the face was detected afresh; and after a change it
+//! runs again until two consecutive runs find the eyes alike (a closing lid is not carried
+//! half-way: the closed frames get the model's own lids).
+//!
+//! The test is a small grey patch over each eye in the eye's own frame (its corners), with its
+//! mean removed: head motion moves the frame, not the patch; a lid or an iris that moves
+//! changes it.
+
+use glam::Vec2;
+use image::RgbImage;
+
+use crate::estimate::iris::{Iris, Irises, LEFT_EYE_CORNERS, RIGHT_EYE_CORNERS};
+use crate::estimate::mesh::MeshLandmarks;
+
+/// Patch samples along the eye (corner to corner).
+const ALONG: usize = 12;
+/// Patch samples across the eye.
+const ACROSS: usize = 6;
+/// Half-width of the patch, in corner distances (the corners are at +-0.5).
+const HALF_ALONG: f32 = 0.6;
+/// Half-height of the patch, in corner distances.
+const HALF_ACROSS: f32 = 0.3;
+
+/// When the iris model runs on tracked frames.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct IrisOptions {
+    /// Carry irises over at all (false: the iris model on every frame).
+    pub reuse: bool,
+    /// Change of an eye patch ([`change`]: relative to its contrast) from which the iris model
+    /// runs again.
+    pub max_change: f32,
+    /// Frames an iris result is carried at most.
+    pub max_age: u32,
+}
+
+impl Default for IrisOptions {
+    fn default() -> Self {
+        IrisOptions { reuse: true, max_change: 0.3, max_age: 8 }
+    }
+}
+
+/// Face Mesh upper and lower lid midpoints (subject's left, right), in the [`Irises`] order.
+pub const MESH_LIDS: [(usize, usize); 2] = [(386, 374), (159, 145)];
+
+/// The mesh's lid midpoints, in the [`Irises`] order.
+fn mesh_lids(mesh: &MeshLandmarks) -> Option<[(Vec2, Vec2); 2]> {
+    let pair = |(i, j): (usize, usize)| Some((mesh.xy(i)?, mesh.xy(j)?));
+    Some([pair(MESH_LIDS[0])?, pair(MESH_LIDS[1])?])
+}
+
+/// The eye corners (subject's left, right) of a mesh, in the [`Irises`] order.
+pub fn corners(mesh: &MeshLandmarks) -> Option<[(Vec2, Vec2); 2]> {
+    let pair = |(i, j): (usize, usize)| Some((mesh.xy(i)?, mesh.xy(j)?));
+    Some([pair(LEFT_EYE_CORNERS)?, pair(RIGHT_EYE_CORNERS)?])
+}
+
+fn grey(img: &RgbImage, p: Vec2) -> f32 {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let at = |x: i64, y: i64| {
+        let p = img.get_pixel(x.clamp(0, w - 1) as u32, y.clamp(0, h - 1) as u32).0;
+        0.299 * f32::from(p[0]) + 0.587 * f32::from(p[1]) + 0.114 * f32::from(p[2])
+    };
+    let (x0, y0) = (p.x.floor(), p.y.floor());
+    let (fx, fy) = (p.x - x0, p.y - y0);
+    let (x, y) = (x0 as i64, y0 as i64);
+    let top = at(x, y) * (1.0 - fx) + at(x + 1, y) * fx;
+    let bottom = at(x, y + 1) * (1.0 - fx) + at(x + 1, y + 1) * fx;
+    top * (1.0 - fy) + bottom * fy
+}
+
+/// The grey patch over the eye with corners `a`, `b`, mean removed.
+pub fn patch(img: &RgbImage, (a, b): (Vec2, Vec2)) -> Vec<f32> {
+    let (mid, u) = ((a + b) / 2.0, b - a);
+    let v = u.perp();
+    let mut out = Vec::with_capacity(ALONG * ACROSS);
+    for j in 0..ACROSS {
+        let t = (j as f32 + 0.5) / ACROSS as f32 * 2.0 - 1.0;
+        for i in 0..ALONG {
+            let s = (i as f32 + 0.5) / ALONG as f32 * 2.0 - 1.0;
+            out.push(grey(img, mid + u * (s * HALF_ALONG) + v * (t * HALF_ACROSS)));
+        }
+    }
+    let mean = out.iter().sum::<f32>() / out.len().max(1) as f32;
+    out.iter_mut().for_each(|g| *g -= mean);
+    out
+}
+
+/// Mean absolute difference of two patches relative to the first one's contrast (its mean
+/// absolute deviation, at least [`MIN_CONTRAST`] grey levels): a lid over the iris changes a
+/// patch by about its contrast, noise and shading by a fraction of it. Infinite when the
+/// patches do not match in size.
+pub fn change(p: &[f32], q: &[f32]) -> f32 {
+    if p.len() != q.len() || p.is_empty() {
+        return f32::INFINITY;
+    }
+    let n = p.len() as f32;
+    let contrast = (p.iter().map(|a| a.abs()).sum::<f32>() / n).max(MIN_CONTRAST);
+    p.iter().zip(q).map(|(a, b)| (a - b).abs()).sum::<f32>() / n / contrast
+}
+
+/// The least contrast [`change`] divides by (a flat patch: noise is not a change).
+pub const MIN_CONTRAST: f32 = 4.0;
+
+/// An iris moved with its eye from corners `from` to corners `to` (the similarity that maps
+/// one corner pair onto the other).
+pub fn carry(iris: &Iris, from: (Vec2, Vec2), to: (Vec2, Vec2)) -> Option<Iris> {
+    carry_with_lids(iris, from, to, None)
+}
+
+/// [`carry`], and the lids moved further by what the mesh's lid points moved beyond the
+/// similarity (`lids`: the mesh's upper and lower lid then and now): the perspective of a
+/// turning head, which the corners alone do not give.
+pub fn carry_with_lids(
+    iris: &Iris,
+    from: (Vec2, Vec2),
+    to: (Vec2, Vec2),
+    lids: Option<((Vec2, Vec2), (Vec2, Vec2))>,
+) -> Option<Iris> {
+    let d0 = from.1 - from.0;
+    let d1 = to.1 - to.0;
+    let n = d0.length_squared();
+    if n <= f32::EPSILON {
+        return None;
+    }
+    // The complex ratio d1 / d0: rotation and scale.
+    let s = Vec2::new(d1.x * d0.x + d1.y * d0.y, d1.y * d0.x - d1.x * d0.y) / n;
+    let map = |p: Vec2| {
+        let q = p - from.0;
+        to.0 + Vec2::new(s.x * q.x - s.y * q.y, s.x * q.y + s.y * q.x)
+    };
+    let eye = iris.eye.map(|e| {
+        let mut e = e.map(map);
+        if let Some(((up0, low0), (up1, low1))) = lids {
+            let (du, dl) = (up1 - map(up0), low1 - map(low0));
+            e.upper = (Vec2::from(e.upper) + du).to_array();
+            e.lower = (Vec2::from(e.lower) + dl).to_array();
+        }
+        e
+    });
+    Some(Iris { center: map(Vec2::from(iris.center)).to_array(), radius: iris.radius * s.length(), eye })
+}
+
+/// The irises of the frame the iris model last ran on, with its eye corners and patches.
+#[derive(Clone, Debug)]
+pub struct IrisCache {
+    irises: Irises,
+    corners: [(Vec2, Vec2); 2],
+    patches: [Vec<f32>; 2],
+    lids: Option<[(Vec2, Vec2); 2]>,
+    age: u32,
+    settled: bool,
+}
+
+/// What [`IrisCache::reuse`] decided.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Reuse {
+    /// The carried irises, and the largest patch change.
+    Carried(Irises, f32),
+    /// Run the model: the largest patch change (infinite when the cache is too old).
+    Run(f32),
+}
+
+impl IrisCache {
+    /// Keep the irises the model found in `img` for `mesh`; `settled`: the eyes looked as on
+    /// the model's previous run (else the next frame runs the model too).
+    pub fn new(img: &RgbImage, mesh: &MeshLandmarks, irises: Irises, settled: bool) -> Option<IrisCache> {
+        let corners = corners(mesh)?;
+        let patches = corners.map(|c| patch(img, c));
+        Some(IrisCache { irises, corners, patches, lids: mesh_lids(mesh), age: 0, settled })
+    }
+
+    /// The irises for `mesh` in `img` carried over, or why the model must run.
+    pub fn reuse(&mut self, img: &RgbImage, mesh: &MeshLandmarks, o: &IrisOptions) -> Reuse {
+        let Some(now) = corners(mesh) else { return Reuse::Run(f32::INFINITY) };
+        let worst = self.patches.iter().zip(now).map(|(p, c)| change(p, &patch(img, c))).fold(0.0f32, |m, c| {
+            if c.is_nan() {
+                f32::INFINITY
+            } else {
+                m.max(c)
+            }
+        });
+        if worst >= o.max_change || !self.settled || self.age >= o.max_age {
+            return Reuse::Run(worst);
+        }
+        let lids_now = mesh_lids(mesh);
+        let mut out: Irises = [None, None];
+        for (k, ((slot, iris), (from, to))) in
+            out.iter_mut().zip(self.irises).zip(self.corners.iter().zip(now)).enumerate()
+        {
+            let lids = match (self.lids, lids_now) {
+                (Some(a), Some(b)) => a.get(k).copied().zip(b.get(k).copied()),
+                _ => None,
+            };
+            *slot = iris.and_then(|i| carry_with_lids(&i, *from, to, lids));
+        }
+        self.age += 1;
+        Reuse::Carried(out, worst)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimate::iris::EyeContour;
+
+    #[test]
+    fn carry_follows_the_corners() {
+        let iris = Iris {
+            center: [15.0, 10.0],
+            radius: 2.0,
+            eye: Some(EyeContour { upper: [15.0, 8.0], lower: [15.0, 12.0], outer: [10.0, 10.0], inner: [20.0, 10.0] }),
+        };
+        let from = (Vec2::new(10.0, 10.0), Vec2::new(20.0, 10.0));
+        // Moved by (5, 3), turned 90 degrees, twice as large.
+        let to = (Vec2::new(15.0, 13.0), Vec2::new(15.0, 33.0));
+        let c = carry(&iris, from, to).unwrap();
+        let near = |a: [f32; 2], b: [f32; 2]| (Vec2::from(a) - Vec2::from(b)).length() < 1e-4;
+        assert!(near(c.center, [15.0, 23.0]), "{:?}", c.center);
+        assert!((c.radius - 4.0).abs() < 1e-4);
+        let e = c.eye.unwrap();
+        assert!(near(e.upper, [19.0, 23.0]) && near(e.inner, [15.0, 33.0]), "{e:?}");
+    }
+
+    fn eye_picture(shift: f32, closed: bool) -> RgbImage {
+        RgbImage::from_fn(80, 60, |x, y| {
+            let (dx, dy) = (x as f32 - 40.0 - shift, y as f32 - 30.0);
+            let dark = if closed { dy.abs() < 1.5 && dx.abs() < 12.0 } else { dx * dx + dy * dy < 25.0 };
+            let g = if dark { 30 } else { 200 - (y as u8) };
+            image::Rgb([g, g, g])
+        })
+    }
+
+    #[test]
+    fn a_moved_eye_looks_the_same_a_closed_one_does_not() {
+        let corners = |shift: f32| (Vec2::new(25.0 + shift, 30.0), Vec2::new(55.0 + shift, 30.0));
+        let open = patch(&eye_picture(0.0, false), corners(0.0));
+        let moved = patch(&eye_picture(3.0, false), corners(3.0));
+        let closed = patch(&eye_picture(0.0, true), corners(0.0));
+        assert!(change(&open, &moved) < 0.05, "{}", change(&open, &moved));
+        assert!(change(&open, &closed) > 0.5, "{}", change(&open, &closed));
+        assert_eq!(change(&open, &[]), f32::INFINITY);
+    }
+}
