@@ -77,7 +77,11 @@ fn decode_all(input: &Input) -> Vec<image::RgbImage> {
 
 /// One iteration = the whole clip; the duration returned is per frame.
 fn per_frame(c: &mut Criterion, name: &str, clock: fn() -> Duration, mut f: impl FnMut() -> usize) {
-    c.bench_function(name, |b| {
+    let mut g = c.benchmark_group("video");
+    // One iteration is a whole clip: the same number of clips in every sample (criterion's
+    // linear sampling would run 55 clips at the least).
+    g.sampling_mode(criterion::SamplingMode::Flat);
+    g.bench_function(name, |b| {
         b.iter_custom(|iters| {
             let mut total = Duration::ZERO;
             for _ in 0..iters {
@@ -88,6 +92,7 @@ fn per_frame(c: &mut Criterion, name: &str, clock: fn() -> Duration, mut f: impl
             total
         })
     });
+    g.finish();
 }
 
 fn cpu<O>(c: &mut Criterion, name: &str, mut f: impl FnMut() -> O) {

@@ -73,6 +73,7 @@ fn a_real_talking_face_becomes_a_fap_stream_whose_jaw_follows_the_mouth() {
     let mouth = mouth_opening(&est);
     assert_eq!(mouth.len(), FRAMES);
     let (corr, _, _) = compare(&mouth, &jaw);
+    eprintln!("open_jaw range {range}, corr with the mouth opening {corr:.3}, iris model on {iris_runs} frames");
     assert!(corr >= 0.7, "open_jaw vs the measured mouth opening: corr {corr:.3}");
     // The clip itself: a real clip, small enough to commit.
     assert!(Path::new(CLIP).metadata().unwrap().len() < 2_000_000);
