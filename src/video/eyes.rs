@@ -233,6 +233,38 @@ mod tests {
         })
     }
 
+    /// A mesh with only the eye corners and lids of one eye pair set (at the picture's eye).
+    fn mesh() -> MeshLandmarks {
+        let mut points = vec![glam::Vec3::ZERO; crate::estimate::mesh::NUM_LANDMARKS];
+        for (i, x, y) in [(362, 25.0, 30.0), (263, 55.0, 30.0), (33, 25.0, 30.0), (133, 55.0, 30.0)] {
+            points[i] = glam::Vec3::new(x, y, 0.0);
+        }
+        for (i, y) in [(386, 27.0), (374, 33.0), (159, 27.0), (145, 33.0)] {
+            points[i] = glam::Vec3::new(40.0, y, 0.0);
+        }
+        let roi = crate::estimate::geometry::Roi { center: Vec2::new(40.0, 30.0), size: 60.0, angle: 0.0 };
+        MeshLandmarks { points, presence: 1.0, roi }
+    }
+
+    #[test]
+    fn the_cache_carries_settled_unchanged_eyes_and_runs_on_a_change_or_when_old() {
+        let iris = Iris { center: [40.0, 30.0], radius: 5.0, eye: None };
+        let (open, closed, m) = (eye_picture(0.0, false), eye_picture(0.0, true), mesh());
+        let o = IrisOptions { reuse: true, max_change: 0.3, max_age: 2 };
+        // Not settled (just detected, or right after a change): the model runs again.
+        let mut c = IrisCache::new(&open, &m, [Some(iris), None], false).unwrap();
+        assert!(matches!(c.reuse(&open, &m, &o), Reuse::Run(x) if x < 0.01));
+        let mut c = IrisCache::new(&open, &m, [Some(iris), None], true).unwrap();
+        match c.reuse(&open, &m, &o) {
+            Reuse::Carried([Some(i), None], _) => assert_eq!(i.center, iris.center),
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(c.reuse(&closed, &m, &o), Reuse::Run(x) if x > 0.5));
+        assert!(matches!(c.reuse(&open, &m, &o), Reuse::Carried(..)));
+        // max_age 2: the third carried frame runs the model.
+        assert!(matches!(c.reuse(&open, &m, &o), Reuse::Run(_)));
+    }
+
     #[test]
     fn a_moved_eye_looks_the_same_a_closed_one_does_not() {
         let corners = |shift: f32| (Vec2::new(25.0 + shift, 30.0), Vec2::new(55.0 + shift, 30.0));
