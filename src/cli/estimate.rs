@@ -104,17 +104,9 @@ pub struct EstimateArgs {
     /// Video: run the detector again after this many tracked frames (0 = only on lost track).
     #[arg(long, default_value_t = crate::video::track::TrackOptions::default().redetect_every)]
     pub redetect_every: u32,
-    /// Video: run the iris model on every tracked frame (by default a tracked frame whose eye
-    /// patches look unchanged carries the last irises over, moved with the eye corners).
-    #[arg(long)]
-    pub iris_every_frame: bool,
-    /// Video: eye patch change (relative to its contrast) from which a tracked frame runs the
-    /// iris model again.
-    #[arg(long, default_value_t = crate::video::eyes::IrisOptions::default().max_change)]
-    pub iris_max_change: f32,
-    /// Video: frames an iris result is carried over at most.
-    #[arg(long, default_value_t = crate::video::eyes::IrisOptions::default().max_age)]
-    pub iris_max_age: u32,
+    /// Video: when the iris model runs.
+    #[command(flatten)]
+    pub irises: IrisArgs,
     /// .fba: fap_quant 0-31 (0 = no quantisation).
     #[arg(long, default_value_t = 1)]
     pub quant: u8,
@@ -376,11 +368,7 @@ fn run_video(a: &EstimateArgs, input: crate::video::probe::Input) -> Result<Exit
             track: !a.no_track,
             redetect_every: a.redetect_every,
             iris: !a.no_iris,
-            irises: crate::video::eyes::IrisOptions {
-                reuse: !a.iris_every_frame,
-                max_change: a.iris_max_change,
-                max_age: a.iris_max_age,
-            },
+            irises: a.irises.options(),
             ..defaults.track
         },
         smooth: if a.no_smooth { None } else { defaults.smooth },
@@ -436,4 +424,31 @@ fn run_video(a: &EstimateArgs, input: crate::video::probe::Input) -> Result<Exit
         report.ms_per_frame
     );
     Ok(if report.failed > 0 { ExitCode::from(2) } else { ExitCode::SUCCESS })
+}
+
+/// When the video path runs the iris model (`fba estimate CLIP`, `fba eval-video`).
+#[derive(Args, Debug, Clone)]
+pub struct IrisArgs {
+    /// Video: run the iris model on every tracked frame (by default a tracked frame whose eye
+    /// patches look unchanged carries the last irises over, moved with the eye corners).
+    #[arg(long)]
+    pub iris_every_frame: bool,
+    /// Video: eye patch change (relative to its contrast) from which a tracked frame runs the
+    /// iris model again.
+    #[arg(long, default_value_t = crate::video::eyes::IrisOptions::default().max_change)]
+    pub iris_max_change: f32,
+    /// Video: frames an iris result is carried over at most.
+    #[arg(long, default_value_t = crate::video::eyes::IrisOptions::default().max_age)]
+    pub iris_max_age: u32,
+}
+
+impl IrisArgs {
+    /// The options these flags give.
+    pub fn options(&self) -> crate::video::eyes::IrisOptions {
+        crate::video::eyes::IrisOptions {
+            reuse: !self.iris_every_frame,
+            max_change: self.iris_max_change,
+            max_age: self.iris_max_age,
+        }
+    }
 }

@@ -33,15 +33,9 @@ pub struct EvalVideoArgs {
     /// No patch tracking of brows, outer lips and chin against the neutral frame.
     #[arg(long)]
     pub no_refine: bool,
-    /// Run the iris model on every tracked frame (no carrying over while the eyes look unchanged).
-    #[arg(long)]
-    pub iris_every_frame: bool,
-    /// Eye patch change (relative to its contrast) from which a tracked frame runs the iris model.
-    #[arg(long, default_value_t = crate::video::eyes::IrisOptions::default().max_change)]
-    pub iris_max_change: f32,
-    /// Frames an iris result is carried over at most.
-    #[arg(long, default_value_t = crate::video::eyes::IrisOptions::default().max_age)]
-    pub iris_max_age: u32,
+    /// When the iris model runs.
+    #[command(flatten)]
+    pub irises: super::estimate::IrisArgs,
     /// Write the report as JSON to FILE (`-`: stdout, in place of the text).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -60,11 +54,7 @@ pub fn run(a: EvalVideoArgs, limits: &super::limits::InputLimits) -> Result<Exit
         opts.video.smooth = None;
     }
     opts.video.track.track = !a.no_track;
-    opts.video.track.irises = crate::video::eyes::IrisOptions {
-        reuse: !a.iris_every_frame,
-        max_change: a.iris_max_change,
-        max_age: a.iris_max_age,
-    };
+    opts.video.track.irises = a.irises.options();
     if a.no_refine {
         opts.video.refine = None;
     }
