@@ -13,18 +13,24 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::animate::Interpolation;
+use crate::bap::BapSequence;
 use crate::bitstream::{self, DecoderOptions, EncoderSettings};
+use crate::body::{body_from_scene, Body, Conventions};
 use crate::estimate::faps::{FapOptions, LipContours};
 use crate::estimate::sequence::{build_sequence, locate_file, SequenceOptions};
 use crate::estimate::{Estimator, EstimatorOptions};
-use crate::export::gltf::{write_glb, GltfOptions};
+use crate::export::gltf::GltfOptions;
+use crate::export::gltf_skin::skinned_glb_bytes;
 use crate::export::vrml_anim::{write_vrml_animation, VrmlAnimOptions};
+use crate::face::load::{avatar_from_scene, LoadError};
 use crate::face::Avatar;
 use crate::fap::file::write_fap_file;
 use crate::fap::ops::{blend, BlendMissing};
 use crate::fap::{FapFrame, FapSequence};
+use crate::render::camera::Framing;
 use crate::render::output::OutputKind;
-use crate::render::play::{play, timed_poses, PlayOptions, Progress};
+use crate::render::play::{play, PlayOptions, Progress};
+use crate::render::play_body::{body_frames, play_body, skinned_poses, BodyStream};
 
 /// Where the demo reads its inputs and writes its outputs.
 #[derive(Clone, Debug)]
@@ -124,6 +130,14 @@ pub enum DemoError {
     /// Loading the avatar.
     #[error("avatar: {0}")]
     Avatar(#[from] crate::face::load::LoadError),
+    /// The sample human's H-Anim body is missing or invalid.
+    #[error("{}: body: {reason}", path.display())]
+    Body {
+        /// Avatar file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// Playing.
     #[error("play: {0}")]
     Play(#[from] crate::render::play::PlayError),
@@ -190,7 +204,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     // 2. Intermediate expressions: neutral -> expression -> neutral, each FAP within the
     // human's tables (beyond their outer borders the engine extrapolates the face units).
     let t = Instant::now();
-    let avatar = Avatar::load_with(&human_path, &opts.vrml_limits)?;
+    let (avatar, body) = load_human(&human_path, &opts.vrml_limits)?;
     let (expression, limited) = clamp_to_tables(&expression, &avatar);
     let animation = expression_animation(&expression, opts);
     write_fap_file(out("expression.fap"), &animation)?;
@@ -244,19 +258,28 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
         t,
     ));
 
-    // 4. Play on the sample human, then on the mask.
+    // 4. Play on the sample human (through the body engine, so that the head FAPs turn the
+    // head on the neck: the face tables' HEAD Transform holds the whole skin), then on the mask.
     let t = Instant::now();
     let mut play_opts = PlayOptions::default();
     play_opts.render.width = opts.width;
     play_opts.render.height = opts.height;
-    play(&avatar, &decoded_seq, &OutputKind::from_path(&out("expression.gif"))?, &play_opts, progress)?;
+    let no_baps = BapSequence::new(decoded_seq.name.clone(), decoded_seq.frame_rate);
+    let stream = BodyStream {
+        body: &body,
+        faps: Some(&decoded_seq),
+        baps: &no_baps,
+        conventions: Conventions::default(),
+        framing: Framing::Face,
+    };
+    play_body(&avatar, &stream, &OutputKind::from_path(&out("expression.gif"))?, &play_opts, progress)?;
     let mut peak = play_opts.clone();
     peak.png_frame = opts.ramp_frames as usize;
-    play(&avatar, &decoded_seq, &OutputKind::from_path(&out("expression_peak.png"))?, &peak, &mut |_, _| {})?;
+    play_body(&avatar, &stream, &OutputKind::from_path(&out("expression_peak.png"))?, &peak, &mut |_, _| {})?;
     let frames_dir = out("frames/");
-    play(&avatar, &decoded_seq, &OutputKind::from_path(&frames_dir)?, &play_opts, &mut |_, _| {})?;
+    play_body(&avatar, &stream, &OutputKind::from_path(&frames_dir)?, &play_opts, &mut |_, _| {})?;
     report.steps.push(step(
-        "play on samples/human.wrl (software renderer)",
+        "play on samples/human.wrl (body engine, software renderer)",
         vec![format!("{}x{} pixels, {} frames", opts.width, opts.height, decoded_seq.frames.len())],
         &[out("expression.gif"), out("expression_peak.png"), frames_dir],
         t,
@@ -276,17 +299,33 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     // 5. Exports.
     let t = Instant::now();
     let neutral_pose = crate::render::neutral_pose(&avatar);
-    let poses = timed_poses(&avatar, &decoded_seq, None, Interpolation::Linear, &mut |_, _| {})?;
-    let images = vec![None; avatar.geometries.len()];
-    write_glb(&out("expression.glb"), &avatar, &neutral_pose, &poses, &images, &GltfOptions::default())?;
+    let frames = body_frames(&avatar, &stream, None, Interpolation::Linear, &mut |_, _| {})?;
+    let gltf_opts = GltfOptions { animation_name: "fba".into(), ..GltfOptions::default() };
+    let glb =
+        skinned_glb_bytes(&avatar, &body, &frames.skin, &neutral_pose, &frames.faces, &frames.skeletons, &gltf_opts)?;
+    crate::io::write_atomic(&out("expression.glb"), &glb)?;
+    let poses = skinned_poses(&avatar, &stream, None, Interpolation::Linear, &mut |_, _| {})?;
     write_vrml_animation(&out("expression.wrl"), &avatar, &neutral_pose, &poses, &VrmlAnimOptions::default())?;
     report.steps.push(step(
-        "export glTF 2.0 (morph targets) and VRML97 (CoordinateInterpolator)",
+        "export glTF 2.0 (skin, skeleton and face morph targets) and VRML97 (CoordinateInterpolator)",
         Vec::new(),
         &[out("expression.glb"), out("expression.wrl")],
         t,
     ));
     Ok(report)
+}
+
+/// The sample human and its H-Anim body, from one parse.
+fn load_human(path: &Path, limits: &crate::vrml::ParseLimits) -> Result<(Avatar, Body), DemoError> {
+    let bytes = crate::io::read_file(path)?;
+    let name = path.display().to_string();
+    let scene = crate::vrml::parse_with_limits(&bytes, &name, *limits).map_err(LoadError::from)?;
+    let avatar = avatar_from_scene(&scene).map_err(|e| e.in_file(&name, &bytes))?;
+    match body_from_scene(&scene) {
+        Ok(Some(body)) => Ok((avatar, body)),
+        Ok(None) => Err(DemoError::Body { path: path.to_path_buf(), reason: "no H-Anim Humanoid".into() }),
+        Err(e) => Err(DemoError::Body { path: path.to_path_buf(), reason: e.to_string() }),
+    }
 }
 
 /// The animation: `ramp` frames from neutral to the expression, `hold` frames of it, `ramp`

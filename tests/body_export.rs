@@ -212,3 +212,67 @@ fn play_and_render_take_bap_streams() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_ne!(img, image::open(&rest).unwrap().to_rgb8(), "the raised arm changes the picture");
 }
+
+/// FAP 50 head_roll ramping 0 -> 20000 (0.2 rad) over `n` frames at 25 fps, nothing else.
+fn head_roll(n: u32) -> fba::fap::FapSequence {
+    let mut seq = fba::fap::FapSequence::new("roll", 25.0);
+    for k in 0..n {
+        let mut f = fba::fap::FapFrame::new(k);
+        f.set(50, (20000 * k / (n - 1)) as i32);
+        seq.frames.push(f);
+    }
+    seq
+}
+
+#[test]
+fn face_stream_on_a_body_turns_the_head_on_the_neck_in_the_vrml_export() {
+    let (avatar, body) = human();
+    let seq = head_roll(5);
+    let baps = BapSequence::new("none", 25.0);
+    let stream = fba::render::play_body::BodyStream {
+        body,
+        faps: Some(&seq),
+        baps: &baps,
+        conventions: Default::default(),
+        framing: fba::render::camera::Framing::Face,
+    };
+    let poses = fba::render::play_body::skinned_poses(
+        avatar,
+        &stream,
+        None,
+        fba::animate::Interpolation::Linear,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert_eq!(poses.len(), 5);
+    let (first, last) = (&poses[0].pose, &poses[4].pose);
+    let ys = first.meshes.iter().flat_map(|m| m.positions.iter().map(|p| p.y));
+    let (lo, hi) = ys.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+    let (mut legs, mut crown) = (0.0f32, f32::INFINITY);
+    for (a, b) in first.meshes.iter().zip(&last.meshes) {
+        for (p, q) in a.positions.iter().zip(&b.positions) {
+            let d = (*p - *q).length();
+            if p.y < lo + 0.4 * (hi - lo) {
+                legs = legs.max(d);
+            }
+            if p.y > hi - 0.03 * (hi - lo) {
+                crown = crown.min(d);
+            }
+        }
+    }
+    // The legs stay (they did not when the face export's HEAD Transform turned the whole skin);
+    // the crown, about 0.2 m above skullbase, moves by about 0.2 rad x that.
+    assert!(legs < 1e-5, "the legs moved by {legs}");
+    assert!(crown > 0.01, "the crown moved only {crown}");
+    // The CLI writes that export, and view3dscene reads it.
+    let dir = tempfile::tempdir().unwrap();
+    let fap = dir.path().join("roll.fap");
+    fba::fap::file::write_fap_file(&fap, &seq).unwrap();
+    let wrl = dir.path().join("roll.wrl");
+    let out = Command::new(bin()).args(["export", FILE]).arg(&fap).arg("-o").arg(&wrl).arg("-q").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    if common::require_tool(common::runs("tovrmlx3d"), "tovrmlx3d", "apt-get install view3dscene") {
+        let out = Command::new("tovrmlx3d").arg(&wrl).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+}

@@ -12,7 +12,7 @@ use crate::export::vrml_anim::{write_vrml_animation, VrmlAnimOptions};
 use crate::export::ExportError;
 use crate::render::neutral_pose;
 use crate::render::play::timed_poses;
-use crate::render::play_body::{body_frames, BodyStream};
+use crate::render::play_body::{body_frames, skinned_poses, BodyStream};
 
 /// Arguments of `fba export`.
 #[derive(Debug, Args)]
@@ -100,8 +100,7 @@ pub fn run(args: &ExportArgs, limits: &super::limits::InputLimits) -> Result<(),
     match (&body, baps) {
         (Some(body), Some(baps)) => return export_body(args, &avatar, body, &seq, &baps, glb),
         // A face stream on an avatar with a body: the skinned glTF (face morph weights and
-        // the skeleton), so that the head FAPs turn the head on the neck. The VRML export of
-        // a body carries only joint rotations, so a face stream keeps the face export there.
+        // the skeleton), so that the head FAPs turn the head on the neck.
         (Some(body), None) if glb => {
             let baps = crate::bap::BapSequence::new(seq.name.clone(), seq.frame_rate);
             return export_body(args, &avatar, body, &seq, &baps, glb);
@@ -109,7 +108,22 @@ pub fn run(args: &ExportArgs, limits: &super::limits::InputLimits) -> Result<(),
         _ => {}
     }
     let mut bar = Bar::new("posing", args.quiet);
-    let frames = timed_poses(&avatar, &seq, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?;
+    // The VRML export bakes vertex positions; on an avatar with a body they come from the
+    // body engine (skinned), so the head FAPs turn the head on the neck there too.
+    let frames = match &body {
+        Some(body) => {
+            let baps = crate::bap::BapSequence::new(seq.name.clone(), seq.frame_rate);
+            let stream = BodyStream {
+                body,
+                faps: Some(&seq),
+                baps: &baps,
+                conventions: args.body.conventions(),
+                framing: crate::render::camera::Framing::Face,
+            };
+            skinned_poses(&avatar, &stream, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?
+        }
+        None => timed_poses(&avatar, &seq, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?,
+    };
     bar.finish();
     let neutral = neutral_pose(&avatar);
     if ext.as_deref() == Some("glb") {

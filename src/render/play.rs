@@ -203,16 +203,21 @@ pub fn timed_poses(
         out.push(TimedPose { time: *t as f32, pose });
         progress(i + 1, total);
     }
-    // f32 times can collide for very long streams at high rates: keep them increasing.
+    keep_increasing(&mut out);
+    Ok(out)
+}
+
+/// f32 times can collide for very long streams at high rates: nudge each time that does not
+/// exceed its predecessor to the next float up, so exporters see increasing keys.
+pub(crate) fn keep_increasing(poses: &mut [TimedPose]) {
     let mut previous: Option<f32> = None;
-    for timed in &mut out {
+    for timed in poses {
         if let Some(p) = previous.filter(|p| timed.time <= *p) {
             // `p` is not NaN (the comparison held), so its bits are below u32::MAX.
             timed.time = f32::from_bits(p.to_bits() + 1);
         }
         previous = Some(timed.time);
     }
-    Ok(out)
 }
 
 /// Two pictures of equal height side by side, separated by a 2-pixel bar, with labels

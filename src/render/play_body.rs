@@ -5,7 +5,7 @@ use image::RgbImage;
 
 use super::camera::{Camera, Framing};
 use super::output::{open_sink, OutputKind};
-use super::play::{render_to_sink, renderer, PlayError, PlayOptions, PlaySummary, Progress};
+use super::play::{keep_increasing, render_to_sink, renderer, PlayError, PlayOptions, PlaySummary, Progress};
 use crate::animate::{BodyEngine, FapState, Interpolation, Options, Timeline};
 use crate::bap::{BapFrame, BapSequence};
 use crate::body::{BapTrack, Body, Conventions};
@@ -219,4 +219,29 @@ pub fn body_frames(
         progress(i + 1, total);
     }
     Ok(BodyFrames { faces, skeletons, skin: engine.skin().clone() })
+}
+
+/// The skinned poses of `stream` (what [`play_body`] draws), one per output frame: for
+/// exporters that bake vertex positions (the VRML CoordinateInterpolator export), so that a
+/// face stream's head FAPs turn the head on the neck there too.
+pub fn skinned_poses(
+    avatar: &Avatar,
+    stream: &BodyStream<'_>,
+    fps: Option<f64>,
+    interpolation: Interpolation,
+    progress: Progress<'_>,
+) -> Result<Vec<TimedPose>, PlayError> {
+    let mut engine = engine(avatar, stream)?;
+    let clock = BodyClock::new(&engine, stream, fps)?;
+    let times = clock.times();
+    let total = times.len();
+    let mut out = Vec::with_capacity(total);
+    let mut baps = Vec::new();
+    for (i, &t) in times.iter().enumerate() {
+        let pose = clock.pose(&mut engine, t, interpolation, &mut baps).clone();
+        out.push(TimedPose { time: t as f32, pose });
+        progress(i + 1, total);
+    }
+    keep_increasing(&mut out);
+    Ok(out)
 }
