@@ -66,7 +66,10 @@ fn heldout_set_keeps_its_floor() {
 #[test]
 fn human_builtin_set_keeps_its_floor() {
     let r = run_on(HUMAN, &set::builtin(), &EvalOptions::default());
-    check(&r, 29, 36, &[("brows raise", 10, 5), ("brows squeeze", 2, 0), ("eyelids", 6, 10)]);
+    // With the arms lowered to the standard's posture (22 Dec 2026) the shoulders in the
+    // picture differ and the landmarks with them: 29 -> 34 within, 36 -> 41 spurious (the new
+    // ones within 40 units of the dead band).
+    check(&r, 34, 41, &[("brows raise", 10, 5), ("brows squeeze", 2, 0), ("eyelids", 6, 13)]);
 }
 
 #[test]

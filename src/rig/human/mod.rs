@@ -2,7 +2,8 @@
 //! hm08 mesh and its 52 ARKit-named face units (`samples/makehuman/`).
 //!
 //! The scene (1 unit = 1 m, MPEG-4 face frame: +x the character's left, +y up, +z forward):
-//! the whole body in MakeHuman's rest pose (an A-pose) under a `HEAD` Transform centred at the
+//! the whole body, arms lowered from MakeHuman's A-pose to the standard's arms-at-the-sides
+//! posture ([`rest_pose`]), under a `HEAD` Transform centred at the
 //! head joint (7.1), the skin split by MakeHuman's region masks into skin, lips, eyelids and
 //! mouth cavity, upper and lower teeth, tongue, upper and lower lashes, and per eye a sclera,
 //! iris and pupil (colours from `eye_settings.default.json`) under `LEFT_EYE` / `RIGHT_EYE`
@@ -20,6 +21,7 @@ pub mod hanim;
 pub mod hanim_walk;
 pub mod obj;
 pub mod points;
+pub mod rest_pose;
 pub mod settings;
 pub mod skeleton;
 pub mod tables;
@@ -200,8 +202,13 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     avatar.geometries = asm.geometries.clone();
     avatar.tables = tables;
     avatar.fapu = Some(fapu);
+    let mut body = skeleton::build_body(dir, &mesh, &asm)?;
+    // BAP 0 is the standard's posture, arms at the sides: bind the skin there.
+    rest_pose::lower_arms(&mut avatar.geometries, &mut body)?;
     quantise(&mut avatar);
-    let body = skeleton::build_body(dir, &mesh, &asm)?;
+    for j in &mut body.joints {
+        j.center = micro(j.center);
+    }
     let human = Human { avatar, sources: asm.sources.clone(), nominals, body };
     human_scene(&human)?;
     Ok(human)
