@@ -13,6 +13,7 @@ use std::sync::OnceLock;
 use fba::animate::{Engine, FapState};
 use fba::face::{Avatar, Pose};
 use fba::fap::tables::{fap, fp};
+use fba::rig::human::crosstalk::SAME_PLACE;
 use fba::rig::human::target::read_target;
 use fba::rig::human::{build_human, human_text, Human};
 use glam::Vec3;
@@ -96,11 +97,16 @@ fn committed_file_has_the_meshes_points_and_tables() {
     }
 }
 
-/// Apply FAP `fap_id` at its nominal value and compare every moved vertex with the face unit.
+/// Apply FAP `fap_id` at its nominal value and compare every moved vertex with the face unit,
+/// away from the feature points other FAPs read (within
+/// [`fba::rig::human::crosstalk::MAX_RADIUS`] of them the cross-talk is faded out; the test
+/// below checks those).
 fn reproduces(fap_id: u8, unit: &str, weight: f32) {
     let h = human();
     let nominal = h.nominal(fap_id).unwrap().positive.unwrap();
     let a = &h.avatar;
+    let guarded: Vec<Vec3> = read_points(a).iter().map(|r| point(a, r.1)).collect();
+    let radius = fba::rig::human::crosstalk::MAX_RADIUS;
     let posed = pose(a, &[(fap_id, f64::from(nominal))]);
     let rest = pose(a, &[]);
     let target = read_target(&Path::new(ASSETS).join(format!("faceunits/{unit}.target")), 19158).unwrap();
@@ -110,6 +116,10 @@ fn reproduces(fap_id: u8, unit: &str, weight: f32) {
         let inst = a.instances.iter().position(|i| i.geometry == g).unwrap();
         for (k, s) in src.iter().enumerate() {
             let Some(v) = s else { continue };
+            let p = a.geometries[g].positions[k];
+            if guarded.iter().any(|q| q.distance(p) < radius) {
+                continue;
+            }
             let want = target.at(*v) * 0.1 * weight;
             let got = posed.meshes[inst].positions[k] - rest.meshes[inst].positions[k];
             assert!(
@@ -161,12 +171,17 @@ fn the_loaded_file_animates() {
     let drop = rest.meshes[inst].positions[k].y - open.meshes[inst].positions[k].y;
     assert!(drop > 0.01, "open_jaw 1000 lowers the chin by {drop} m");
 
-    // A blink (FAP 19 at its nominal value) brings the left upper lid margin down to the lower.
+    // A blink: the upper lid (FAP 19 at 3/4 of its nominal value) and the lower lid (21) by the
+    // rest of the gap bring the left lid margins together (each table moves its own lid only).
     let (ti, top) = locate(a, point(a, (3, 1)));
     let (bi, bottom) = locate(a, point(a, (3, 3)));
     let v = f64::from(human().nominal(19).unwrap().positive.unwrap());
-    let blink = pose(a, &[(19, v)]);
     let gap_rest = rest.meshes[ti].positions[top].y - rest.meshes[bi].positions[bottom].y;
+    let irisd = a.fapu.unwrap().irisd;
+    let upper = 0.75 * v;
+    let lower = f64::from(gap_rest) / irisd - upper;
+    assert!(lower > 0.0, "the upper lid alone at {upper} passes the lower lid");
+    let blink = pose(a, &[(19, upper), (21, lower)]);
     let gap = blink.meshes[ti].positions[top].y - blink.meshes[bi].positions[bottom].y;
     assert!(gap_rest > 0.008 && gap < 0.0005, "lid gap {gap_rest} m open, {gap} m blinking");
 }
@@ -222,4 +237,97 @@ fn view3dscene_reads_the_human() {
         assert!(line.contains("\"Face\""), "unexpected tovrmlx3d message: {line}");
     }
     assert!(!out.stdout.is_empty());
+}
+
+/// Every (FAP, point, axis) a camera reads in the picture plane: the FAPs with a feature point
+/// and an x / y direction (not angles), and the estimator's registration points (eye corners,
+/// nose) on both axes, in ES.
+fn read_points(a: &Avatar) -> Vec<(u8, (u8, u8), usize, f64)> {
+    let fapu = a.fapu.unwrap();
+    let mut out = Vec::new();
+    for info in fba::fap::tables::FAPS.iter() {
+        let Some(p) = info.feature_point else { continue };
+        let axis = match info.positive_direction.unit_vector() {
+            Some([x, _, 0.0]) if x != 0.0 => 0,
+            Some([0.0, y, 0.0]) if y != 0.0 => 1,
+            _ => continue,
+        };
+        if matches!(info.unit, fba::fap::FapUnit::Au | fba::fap::FapUnit::None) {
+            continue;
+        }
+        if a.feature_points[p.slot().unwrap()].is_some() {
+            let label = (p.group, p.index);
+            // Point and axis as the FAP reads them: value x FAPU along its direction.
+            let sign = f64::from(info.positive_direction.unit_vector().unwrap()[axis]);
+            out.push((info.number, label, axis, sign / fapu.size(info.unit)));
+        }
+    }
+    for label in [(3, 7), (3, 8), (3, 11), (3, 12), (9, 15), (9, 3), (9, 4), (9, 5)] {
+        for axis in 0..2 {
+            out.push((0, label, axis, 1.0 / fapu.es));
+        }
+    }
+    out
+}
+
+/// Cross-talk bound: at a FAP value S, another FAP's reading at its point is at most
+/// `CROSS_TALK` x |S| (so the evaluation's largest sends, 400 units, stay at 40, a third of
+/// the estimator's dead band of 120), and the own point moves S x FAPU within 3 %.
+const CROSS_TALK: f64 = 0.1;
+/// FAPs read relative to the chin's vertical motion (`estimate::faps::JAW_RELATIVE`).
+const JAW_RIDERS: [u8; 7] = [5, 10, 11, 18, 52, 57, 58];
+
+#[test]
+fn unit_tables_move_their_own_point_and_not_the_others() {
+    let h = human();
+    let a = &h.avatar;
+    let reads = read_points(a);
+    let rest = pose(a, &[]);
+    let at = |p: &Pose, label: (u8, u8)| {
+        let (i, k) = locate(a, point(a, label));
+        p.meshes[i].positions[k]
+    };
+    let mut failures = Vec::new();
+    for (fap_id, _, _, how) in fba::rig::human::faps::UNIT_FAPS {
+        // The eyeball FAPs' lids follow the gaze; the nose FAPs have a given nominal value.
+        if matches!(how, fba::rig::human::faps::Nominal::EyeAngle | fba::rig::human::faps::Nominal::Fixed(_)) {
+            continue;
+        }
+        let n = h.nominal(*fap_id).unwrap();
+        for s in [n.positive.map(f64::from), n.negative.map(|v| -f64::from(v))].into_iter().flatten() {
+            let posed = pose(a, &[(*fap_id, s)]);
+            let jaw = *fap_id == 3;
+            let chin_drop = f64::from((at(&posed, (2, 1)) - at(&rest, (2, 1))).y);
+            for &(reader, label, axis, per) in &reads {
+                let mut d = f64::from((at(&posed, label) - at(&rest, label))[axis]);
+                if reader == *fap_id {
+                    let value = d * per;
+                    if (value / s - 1.0).abs() > 0.03 {
+                        failures.push(format!("FAP {fap_id} at {s}: own point {label:?} reads {value:.0}"));
+                    }
+                    continue;
+                }
+                // The own point on the own axis (open_jaw and depress_chin share 2.1), or a
+                // point on the neighbouring vertex (the inner and outer lip corners 2.4 / 8.3):
+                // one vertex cannot be told apart from the next.
+                if reads
+                    .iter()
+                    .any(|r| r.0 == *fap_id && r.2 == axis && point(a, r.1).distance(point(a, label)) < SAME_PLACE)
+                {
+                    continue;
+                }
+                // The lower lip rides on the jaw: measured relative to the chin.
+                if jaw && axis == 1 && JAW_RIDERS.contains(&reader) {
+                    d -= chin_drop;
+                }
+                let value = d * per;
+                if value.abs() > CROSS_TALK * s.abs() {
+                    failures.push(format!(
+                        "FAP {fap_id} at {s}: moves {label:?} axis {axis} by {value:.0} units of FAP {reader}"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{} problems:\n{}", failures.len(), failures.join("\n"));
 }

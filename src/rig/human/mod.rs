@@ -15,6 +15,7 @@
 
 pub mod assemble;
 pub mod brows;
+pub mod crosstalk;
 pub mod faps;
 pub mod hanim;
 pub mod hanim_walk;
@@ -155,18 +156,32 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     };
     let fapu = Fapu::from_feature_points(&avatar.feature_point_array())
         .map_err(|e| HumanError::Build(format!("FAPU: {e}")))?;
-    let ctx = Ctx { mesh: &mesh, asm: &asm, points: &points, fapu, units: &units, rig: Rig { head: 0, eyes: [1, 2] } };
+    let classes = crosstalk::classes(&asm);
+    let guards = crosstalk::guards(&points, &classes);
+    let ctx = Ctx {
+        mesh: &mesh,
+        asm: &asm,
+        points: &points,
+        fapu,
+        units: &units,
+        rig: Rig { head: 0, eyes: [1, 2] },
+        guards: &guards,
+        classes: &classes,
+    };
 
     // Low-level tables, in FAP order; 23-26 merge their unit part and their eyeball turn.
     let mut by_fap: BTreeMap<u8, FaceDefTable> = BTreeMap::new();
+    // The whole face units, for visemes and expressions (they keep their look).
+    let mut whole: BTreeMap<u8, Vec<crate::face::FaceDefMesh>> = BTreeMap::new();
     let mut nominals = Vec::new();
     let mut problems = Vec::new();
     for spec in faps::UNIT_FAPS {
         match ctx.unit_fap(spec) {
-            Ok((meshes, nominal)) => {
-                nominals.push(nominal);
+            Ok(built) => {
+                nominals.push(built.nominals);
                 let t = by_fap.entry(spec.0).or_insert_with(|| empty_table(spec.0));
-                t.meshes.extend(meshes);
+                t.meshes.extend(built.written);
+                whole.entry(spec.0).or_default().extend(built.whole);
             }
             // Collected, so one run names every FAP whose map entry is wrong.
             Err(e) => problems.push(e.to_string()),
@@ -178,10 +193,11 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
     for &(fap_id, motion) in faps::OTHER_FAPS {
         let (meshes, transforms) = ctx.other_fap(fap_id, motion)?;
         let t = by_fap.entry(fap_id).or_insert_with(|| empty_table(fap_id));
+        whole.entry(fap_id).or_default().extend(meshes.iter().cloned());
         t.meshes.extend(meshes);
         t.transforms.extend(transforms);
     }
-    let low: BTreeMap<u8, Vec<crate::face::FaceDefMesh>> = by_fap.iter().map(|(f, t)| (*f, t.meshes.clone())).collect();
+    let low = whole;
     let mut tables: Vec<FaceDefTable> = by_fap.into_values().collect();
     for (fap_id, select, name, combo) in crate::rig::highlevel::definitions() {
         let report = |m: &crate::face::FaceDefMesh| crate::rig::report::MeshReport {

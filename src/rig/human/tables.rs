@@ -48,6 +48,10 @@ pub struct Ctx<'a> {
     pub units: &'a BTreeMap<String, Target>,
     /// Driven transforms.
     pub rig: Rig,
+    /// Points whose motion along an axis other FAPs read ([`super::crosstalk`]).
+    pub guards: &'a [super::crosstalk::Guard],
+    /// Mesh class of each base vertex.
+    pub classes: &'a BTreeMap<u32, super::crosstalk::Class>,
 }
 
 /// Nominal values of one unit FAP (None = side without units).
@@ -59,6 +63,16 @@ pub struct Nominals {
     pub positive: Option<i32>,
     /// Negative side's V (a magnitude; the border is -V).
     pub negative: Option<i32>,
+}
+
+/// What [`Ctx::unit_fap`] builds.
+pub struct UnitTables {
+    /// The tables written to the file (cross-talk faded out).
+    pub written: Vec<FaceDefMesh>,
+    /// The tables of the whole face units (for visemes and expressions).
+    pub whole: Vec<FaceDefMesh>,
+    /// Nominal values.
+    pub nominals: Nominals,
 }
 
 fn side_weight(side: Side, x: f32) -> f32 {
@@ -202,8 +216,11 @@ impl Ctx<'_> {
         Ok(value)
     }
 
-    /// Tables of one unit FAP and its nominal values.
-    pub fn unit_fap(&self, spec: &UnitFap) -> Result<(Vec<FaceDefMesh>, Nominals), HumanError> {
+    /// Tables of one unit FAP and its nominal values: the written tables, with the cross-talk
+    /// on the other FAPs' points faded out ([`super::crosstalk`]; not for the eyeball FAPs,
+    /// whose lids follow the gaze), and the tables of the whole units (what visemes and
+    /// expressions are built from).
+    pub fn unit_fap(&self, spec: &UnitFap) -> Result<UnitTables, HumanError> {
         let &(fap_id, pos, neg, how) = spec;
         let info = fap(fap_id).ok_or_else(|| HumanError::Build(format!("FAP {fap_id} does not exist")))?;
         let u = self.fapu.size(info.unit) as f32;
@@ -234,17 +251,30 @@ impl Ctx<'_> {
         if let Some(p) = pos_v {
             borders.push(p);
         }
-        let meshes = self.meshes(&borders, u, |b| {
-            sides
+        let slopes = |sides: &[(BTreeMap<u32, Vec3>, i32, bool)]| {
+            self.meshes(&borders, u, |b| {
+                sides
+                    .iter()
+                    .map(|(field, v, positive)| {
+                        let d = field.get(&b).copied().unwrap_or(Vec3::ZERO);
+                        let sign = if *positive { 1.0 } else { -1.0 };
+                        d * sign / (*v as f32 * u)
+                    })
+                    .collect()
+            })
+        };
+        let whole = slopes(&sides);
+        let written = if how == Nominal::EyeAngle {
+            whole.clone()
+        } else {
+            let pos = |v: u32| self.mesh.positions.get(v as usize).copied().unwrap_or(Vec3::ZERO) * SCALE;
+            let corrected: Vec<_> = sides
                 .iter()
-                .map(|(field, v, positive)| {
-                    let d = field.get(&b).copied().unwrap_or(Vec3::ZERO);
-                    let sign = if *positive { 1.0 } else { -1.0 };
-                    d * sign / (*v as f32 * u)
-                })
-                .collect()
-        });
-        Ok((meshes, Nominals { fap: fap_id, positive: pos_v, negative: neg_v }))
+                .map(|(field, v, p)| (super::crosstalk::correct(fap_id, field, self.guards, self.classes, pos), *v, *p))
+                .collect();
+            slopes(&corrected)
+        };
+        Ok(UnitTables { written, whole, nominals: Nominals { fap: fap_id, positive: pos_v, negative: neg_v } })
     }
 
     /// FaceDefMeshes over every geometry with base vertices: `slopes(base vertex)` gives one
