@@ -99,13 +99,28 @@ fn committed_file_has_the_meshes_points_and_tables() {
 
 /// Apply FAP `fap_id` at its nominal value and compare every moved vertex with the face unit,
 /// away from the feature points other FAPs read (within
-/// [`fba::rig::human::crosstalk::MAX_RADIUS`] of them the cross-talk is faded out; the test
-/// below checks those).
+/// [`fba::rig::human::crosstalk::MAX_RADIUS`] of them, measured on the face with the jaw open
+/// as the builder measures it, the cross-talk is faded out; the test below checks those).
 fn reproduces(fap_id: u8, unit: &str, weight: f32) {
     let h = human();
     let nominal = h.nominal(fap_id).unwrap().positive.unwrap();
     let a = &h.avatar;
-    let guarded: Vec<Vec3> = read_points(a).iter().map(|r| point(a, r.1)).collect();
+    // Positions on the face with the jaw open (`crosstalk::metric`).
+    let jaw = read_target(&Path::new(ASSETS).join("faceunits/jawOpen.target"), 19158).unwrap();
+    let mut open_by: std::collections::HashMap<u32, Vec3> = std::collections::HashMap::new();
+    for &(v, d) in &jaw.offsets {
+        *open_by.entry(v).or_default() += d * 0.1;
+    }
+    let open =
+        |g: usize, k: usize, p: Vec3| p + h.sources[g][k].and_then(|v| open_by.get(&v).copied()).unwrap_or_default();
+    let guarded: Vec<Vec3> = read_points(a)
+        .iter()
+        .map(|r| {
+            let (i, k) = locate(a, point(a, r.1));
+            let g = a.instances[i].geometry;
+            open(g, k, a.geometries[g].positions[k])
+        })
+        .collect();
     let radius = fba::rig::human::crosstalk::MAX_RADIUS;
     let posed = pose(a, &[(fap_id, f64::from(nominal))]);
     let rest = pose(a, &[]);
@@ -116,7 +131,7 @@ fn reproduces(fap_id: u8, unit: &str, weight: f32) {
         let inst = a.instances.iter().position(|i| i.geometry == g).unwrap();
         for (k, s) in src.iter().enumerate() {
             let Some(v) = s else { continue };
-            let p = a.geometries[g].positions[k];
+            let p = open(g, k, a.geometries[g].positions[k]);
             if guarded.iter().any(|q| q.distance(p) < radius) {
                 continue;
             }

@@ -20,7 +20,10 @@
 //!
 //! Each kernel's radius is [`MAX_RADIUS`], or less: the distance to the nearest guarded point
 //! on the same axis with another target, so every guarded point gets its target exactly and
-//! the field blends smoothly in between. Kernels act within a class of meshes (tongue points
+//! the field blends smoothly in between; but not less than [`MIN_RADIUS`] (closer guards
+//! share the blend rather than crease the skin). Distances are taken on the face with the jaw
+//! open ([`metric`]): the inner upper and lower lips touch at rest, and a kernel must not
+//! reach across the mouth. Kernels act within a class of meshes (tongue points
 //! on the tongue, the others on skin, lips, lids, cavity and lashes); the teeth are rigid with
 //! the jaw and are never corrected. Depth (z) is left as the unit has it.
 
@@ -30,11 +33,16 @@ use glam::Vec3;
 
 use crate::fap::tables::{fap, fp, Direction, FapUnit, FeaturePointId, FAPS};
 
-use super::assemble::Assembly;
+use super::assemble::{Assembly, SCALE};
+use super::obj::BaseMesh;
 use super::points::Points;
+use super::target::Target as Unit;
 
 /// Largest kernel radius (metres).
 pub const MAX_RADIUS: f32 = 0.02;
+/// Smallest kernel radius (metres): guards with other targets closer than this share their
+/// kernels (a blend, not a crease).
+pub const MIN_RADIUS: f32 = 0.005;
 /// Guards closer than this to the own point, on the same axis, cannot be told apart from it
 /// (an inner and an outer lip corner on neighbouring vertices): they are left to the own point.
 pub const SAME_PLACE: f32 = 0.0015;
@@ -134,14 +142,30 @@ pub fn guards(points: &Points, classes: &BTreeMap<u32, Class>) -> Vec<Guard> {
     out
 }
 
-/// The field of FAP `fap_id` (base vertex -> metres) with its cross-talk faded out.
+/// Positions (metres) of the base vertices that geometries use, on the face with the jaw open
+/// (the `jawOpen` unit of `units` added to the rest positions of `mesh`; at rest when that unit
+/// is absent): where the kernels measure distances.
+pub fn metric(classes: &BTreeMap<u32, Class>, mesh: &BaseMesh, units: &BTreeMap<String, Unit>) -> BTreeMap<u32, Vec3> {
+    let mut out: BTreeMap<u32, Vec3> =
+        classes.keys().map(|&v| (v, mesh.positions.get(v as usize).copied().unwrap_or(Vec3::ZERO) * SCALE)).collect();
+    for &(v, d) in units.get("jawOpen").map_or(&[][..], |t| t.offsets.as_slice()) {
+        if let Some(p) = out.get_mut(&v) {
+            *p += d * SCALE;
+        }
+    }
+    out
+}
+
+/// The field of FAP `fap_id` (base vertex -> metres) with its cross-talk faded out; `metric`
+/// from [`metric`].
 pub fn correct(
     fap_id: u8,
     field: &BTreeMap<u32, Vec3>,
     guards: &[Guard],
     classes: &BTreeMap<u32, Class>,
-    positions: impl Fn(u32) -> Vec3,
+    metric: &BTreeMap<u32, Vec3>,
 ) -> BTreeMap<u32, Vec3> {
+    let positions = |v: u32| metric.get(&v).copied().unwrap_or(Vec3::ZERO);
     let info = fap(fap_id);
     let own = info.and_then(|i| Some((i.feature_point?, axis_of(i.positive_direction)?)));
     let own_pos = own.and_then(|(p, a)| guards.iter().find(|g| g.point == p && g.axis == a)).map(|g| g.pos);
@@ -172,10 +196,12 @@ pub fn correct(
             active
                 .iter()
                 .filter(|(h, u)| h.axis == g.axis && h.class == g.class && u != t)
-                .map(|(h, _)| h.pos.distance(g.pos))
+                .map(|(h, _)| positions(h.vertex).distance(positions(g.vertex)))
                 .fold(MAX_RADIUS, f32::min)
+                .max(MIN_RADIUS)
         })
         .collect();
+    let centres: Vec<Vec3> = active.iter().map(|(g, _)| positions(g.vertex)).collect();
     let mut out = BTreeMap::new();
     for (&v, &d) in field {
         let class = classes.get(&v).copied().unwrap_or(Class::Rigid);
@@ -188,11 +214,11 @@ pub fn correct(
         for axis in 0..2 {
             let raw = d[axis];
             let (mut sum, mut acc) = (0.0f32, 0.0f32);
-            for ((g, t), r) in active.iter().zip(&radii) {
-                if g.axis != axis || g.class != class || *r <= 0.0 {
+            for (((g, t), r), c) in active.iter().zip(&radii).zip(&centres) {
+                if g.axis != axis || g.class != class {
                     continue;
                 }
-                let w = crate::rig::build::falloff(p.distance(g.pos) / r);
+                let w = crate::rig::build::falloff(p.distance(*c) / r);
                 if w > 0.0 {
                     sum += w;
                     acc += w * match t {
@@ -222,4 +248,96 @@ pub fn readings(field: &BTreeMap<u32, Vec3>, guards: &[Guard], fapu: &crate::fap
             f64::from(d[g.axis]) / fapu.size(unit)
         })
         .collect()
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+
+    fn guard(point: FeaturePointId, vertex: u32, pos: Vec3, axis: usize, faps: &[u8]) -> Guard {
+        Guard { point, vertex, pos, axis, faps: faps.to_vec(), class: Class::Skin }
+    }
+
+    fn skin(n: u32) -> BTreeMap<u32, Class> {
+        (0..n).map(|v| (v, Class::Skin)).collect()
+    }
+
+    #[test]
+    fn the_own_point_keeps_its_motion_and_the_others_get_their_targets() {
+        // raise_l_i_eyebrow (31, 4.1 up); 4.3 (read by 33) 15.8 mm away on the same axis.
+        let pos = [
+            Vec3::new(0.02, 0.05, 0.0),
+            Vec3::new(0.035, 0.055, 0.0),
+            Vec3::new(0.2, 0.0, 0.0),
+            Vec3::new(0.0275, 0.0525, 0.0),
+            Vec3::new(0.036, 0.055, 0.0),
+        ];
+        let guards = [guard(fp(4, 1), 0, pos[0], 1, &[31]), guard(fp(4, 3), 1, pos[1], 1, &[33])];
+        let mut classes = skin(4);
+        classes.insert(4, Class::Rigid);
+        let metric: BTreeMap<u32, Vec3> = (0..5).map(|v| (v, pos[v as usize])).collect();
+        let d = Vec3::new(0.001, 0.004, 0.0005);
+        let field: BTreeMap<u32, Vec3> = (0..5).map(|v| (v, d)).collect();
+        let out = correct(31, &field, &guards, &classes, &metric);
+        assert_eq!(out[&0], d, "own point: the unit's motion");
+        assert_eq!(out[&1], Vec3::new(d.x, 0.0, d.z), "4.3 held vertically, x and z as the unit has them");
+        assert_eq!(out[&2], d, "beyond every kernel");
+        assert!(out[&3].y > 0.0 && out[&3].y < d.y, "blend between the two: {}", out[&3].y);
+        assert_eq!(out[&4], d, "a rigid vertex is never corrected");
+    }
+
+    #[test]
+    fn guards_closer_than_the_smallest_radius_share_a_blend() {
+        let (a, b) = (Vec3::new(0.02, 0.05, 0.0), Vec3::new(0.022, 0.05, 0.0));
+        let guards = [guard(fp(4, 1), 0, a, 1, &[31]), guard(fp(4, 3), 1, b, 1, &[33])];
+        let metric = BTreeMap::from([(0, a), (1, b)]);
+        let d = Vec3::new(0.0, 0.004, 0.0);
+        let out = correct(31, &BTreeMap::from([(0, d), (1, d)]), &guards, &skin(2), &metric);
+        // Each kernel has radius MIN_RADIUS (5 mm), not 2 mm: at 4.3 the own kernel still weighs
+        // falloff(0.4) = 0.65, so 4.3 keeps 0.65 / 1.65 of the motion and 4.1 1 / 1.65.
+        let w = crate::rig::build::falloff(0.002 / MIN_RADIUS);
+        assert!((out[&1].y - d.y * w / (1.0 + w)).abs() < 1e-7, "4.3: {}", out[&1].y);
+        assert!((out[&0].y - d.y / (1.0 + w)).abs() < 1e-7, "4.1: {}", out[&0].y);
+    }
+
+    /// open_jaw: the inner lips touch at rest; measured on the open face, the upper lip's
+    /// kernel does not reach the lower lip, so each gets its target exactly.
+    #[test]
+    fn distances_on_the_open_jaw_keep_the_lips_apart() {
+        let rest = [Vec3::new(0.0, -0.04, 0.08), Vec3::new(0.0, -0.02, 0.09), Vec3::new(0.0, -0.0205, 0.09)];
+        let field = BTreeMap::from([
+            (0, Vec3::new(0.0, -0.01, 0.0)),
+            (1, Vec3::new(0.0, -0.001, 0.0)),
+            (2, Vec3::new(0.0, -0.008, 0.0)),
+        ]);
+        let guards = [
+            guard(fp(2, 1), 0, rest[0], 1, &[3, 18]),
+            guard(fp(2, 2), 1, rest[1], 1, &[4]),
+            guard(fp(2, 3), 2, rest[2], 1, &[5]),
+        ];
+        let at_rest: BTreeMap<u32, Vec3> = (0..3).map(|v| (v, rest[v as usize])).collect();
+        let open: BTreeMap<u32, Vec3> = (0..3).map(|v| (v, rest[v as usize] + field[&v])).collect();
+        let out = correct(3, &field, &guards, &skin(3), &open);
+        assert_eq!(out[&0].y, -0.01, "chin keeps the jaw's motion");
+        assert_eq!(out[&1].y, 0.0, "upper lip held");
+        assert_eq!(out[&2].y, -0.01, "lower lip rides the chin");
+        let blended = correct(3, &field, &guards, &skin(3), &at_rest);
+        assert!(blended[&1].y < -1e-3 && blended[&2].y > -9e-3, "at rest the lips' kernels overlap: {blended:?}");
+    }
+
+    #[test]
+    fn the_metric_is_the_face_with_the_jaw_open() {
+        let mesh = BaseMesh {
+            positions: vec![Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.0, -0.3, 0.9), Vec3::ONE],
+            ..BaseMesh::default()
+        };
+        let jaw = Unit { offsets: vec![(1, Vec3::new(0.0, -0.1, 0.02)), (2, Vec3::ONE)] };
+        let units = BTreeMap::from([("jawOpen".to_string(), jaw)]);
+        let m = metric(&skin(2), &mesh, &units);
+        assert_eq!(m.len(), 2, "only vertices a geometry uses");
+        assert_eq!(m[&0], Vec3::new(1.0, 2.0, 3.0) * SCALE);
+        assert!((m[&1] - Vec3::new(0.0, -0.04, 0.092)).length() < 1e-7, "{}", m[&1]);
+        assert_eq!(metric(&skin(2), &mesh, &BTreeMap::new())[&1], Vec3::new(0.0, -0.3, 0.9) * SCALE);
+    }
 }

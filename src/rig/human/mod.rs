@@ -158,6 +158,7 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
         .map_err(|e| HumanError::Build(format!("FAPU: {e}")))?;
     let classes = crosstalk::classes(&asm);
     let guards = crosstalk::guards(&points, &classes);
+    let metric = crosstalk::metric(&classes, &mesh, &units);
     let ctx = Ctx {
         mesh: &mesh,
         asm: &asm,
@@ -167,6 +168,7 @@ pub fn build_human(dir: &Path) -> Result<Human, HumanError> {
         rig: Rig { head: 0, eyes: [1, 2] },
         guards: &guards,
         classes: &classes,
+        metric: &metric,
     };
 
     // Low-level tables, in FAP order; 23-26 merge their unit part and their eyeball turn.

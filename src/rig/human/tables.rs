@@ -52,6 +52,8 @@ pub struct Ctx<'a> {
     pub guards: &'a [super::crosstalk::Guard],
     /// Mesh class of each base vertex.
     pub classes: &'a BTreeMap<u32, super::crosstalk::Class>,
+    /// Where the cross-talk kernels measure distances ([`super::crosstalk::metric`]).
+    pub metric: &'a BTreeMap<u32, Vec3>,
 }
 
 /// Nominal values of one unit FAP (None = side without units).
@@ -267,10 +269,11 @@ impl Ctx<'_> {
         let written = if how == Nominal::EyeAngle {
             whole.clone()
         } else {
-            let pos = |v: u32| self.mesh.positions.get(v as usize).copied().unwrap_or(Vec3::ZERO) * SCALE;
             let corrected: Vec<_> = sides
                 .iter()
-                .map(|(field, v, p)| (super::crosstalk::correct(fap_id, field, self.guards, self.classes, pos), *v, *p))
+                .map(|(field, v, p)| {
+                    (super::crosstalk::correct(fap_id, field, self.guards, self.classes, self.metric), *v, *p)
+                })
                 .collect();
             slopes(&corrected)
         };
