@@ -5,10 +5,8 @@
 //! stream look the same on every conforming avatar, and what lets an estimator read the FAPs
 //! back. MakeHuman's face units are whole expressions: `jawOpen` lowers the lower lip and the
 //! tongue and pulls the lip corners, `mouthFunnel` (lip squeeze) lowers the upper lip and
-//! narrows the eyes, `browDown*` (brow squeeze) lowers the brows. The cheap fix, subtracting
-//! the motion at the other points, would leave holes around them; instead, near each guarded
-//! point the field's component along that point's axis is faded to its target with a
-//! cosine-squared kernel ([`crate::rig::build::falloff`]):
+//! narrows the eyes, `browDown*` (brow squeeze) lowers the brows. Each guarded point (and axis)
+//! has a target:
 //!
 //! - the FAP's own point (and axis): the unit's motion is kept (so the nominal value still
 //!   gives V x FAPU, as measured on the uncorrected unit);
@@ -18,14 +16,23 @@
 //! - every other FAP-read point (x / y axes: what a camera sees) and the registration points
 //!   ([`REGISTRATION_POINTS`], both axes): zero.
 //!
-//! Each kernel's radius is [`MAX_RADIUS`], or less: the distance to the nearest guarded point
-//! on the same axis with another target, so every guarded point gets its target exactly and
-//! the field blends smoothly in between; but not less than [`MIN_RADIUS`] (closer guards
-//! share the blend rather than crease the skin). Distances are taken on the face with the jaw
-//! open ([`metric`]): the inner upper and lower lips touch at rest, and a kernel must not
-//! reach across the mouth. Kernels act within a class of meshes (tongue points
-//! on the tongue, the others on skin, lips, lids, cavity and lashes); the teeth are rigid with
-//! the jaw and are never corrected. Depth (z) is left as the unit has it.
+//! The unit's residual at each guard (its motion there minus the target) is subtracted with a
+//! raised-cosine kernel ([`crate::rig::build::falloff`]) around the guard, the kernel weights
+//! solved so that every guard gets its target (within [`RIDGE`]). Only the residual is taken
+//! away: where the unit barely moves a guard (the eye corners in a blink) the field around it
+//! keeps its shape. (Fading the field itself to the target near each guard, the first version,
+//! flattened everything within the kernels: the blink's lid margin dipped at 3.1 alone and
+//! stayed up towards the corners, and the closed loop read 0.5x of a blink.)
+//!
+//! Each kernel's radius is twice the distance to the nearest guard on the same axis and mesh
+//! class, within [`MIN_RADIUS`]..=[`MAX_RADIUS`]: wide enough that neighbouring kernels
+//! overlap and the correction varies smoothly between guards (at the distance to the nearest
+//! guard itself the lips creased into a zig-zag between their points). Distances are taken on
+//! the face with the jaw open ([`metric`]): the inner upper and lower lips touch at rest, and
+//! their kernels must not pull against each other across the mouth. Kernels act within a class
+//! of meshes (tongue points on the tongue, the others on skin, lips, lids, cavity and lashes);
+//! the teeth are rigid with the jaw and are never corrected. Depth (z) is left as the unit has
+//! it.
 
 use std::collections::BTreeMap;
 
@@ -40,9 +47,12 @@ use super::target::Target as Unit;
 
 /// Largest kernel radius (metres).
 pub const MAX_RADIUS: f32 = 0.02;
-/// Smallest kernel radius (metres): guards with other targets closer than this share their
-/// kernels (a blend, not a crease).
+/// Smallest kernel radius (metres), for guards closer than half of it.
 pub const MIN_RADIUS: f32 = 0.005;
+/// Added to each kernel's weight at its own guard when solving for the weights: guards on
+/// neighbouring vertices (2.4 / 8.3) give nearly equal rows, and this keeps their weights
+/// bounded; a guard then gets its target within about 0.1 % of its residual.
+pub const RIDGE: f64 = 1e-3;
 /// Guards closer than this to the own point, on the same axis, cannot be told apart from it
 /// (an inner and an outer lip corner on neighbouring vertices): they are left to the own point.
 pub const SAME_PLACE: f32 = 0.0015;
@@ -156,8 +166,8 @@ pub fn metric(classes: &BTreeMap<u32, Class>, mesh: &BaseMesh, units: &BTreeMap<
     out
 }
 
-/// The field of FAP `fap_id` (base vertex -> metres) with its cross-talk faded out; `metric`
-/// from [`metric`].
+/// The field of FAP `fap_id` (base vertex -> metres) with its cross-talk on the other guards
+/// taken out (the module's doc says how); `metric` from [`metric`].
 pub fn correct(
     fap_id: u8,
     field: &BTreeMap<u32, Vec3>,
@@ -190,18 +200,56 @@ pub fn correct(
         };
         active.push((g, target));
     }
-    let radii: Vec<f32> = active
+    // Each guard's kernel reaches twice as far as the nearest other guard on its axis and class
+    // (at least MIN_RADIUS, at most MAX_RADIUS); its residual is what the unit moves it beyond
+    // its target.
+    let peers = |g: &Guard, h: &Guard| g.axis == h.axis && g.class == h.class;
+    let centres: Vec<Vec3> = active.iter().map(|(g, _)| positions(g.vertex)).collect();
+    let kernels: Vec<Kernel> = active
         .iter()
-        .map(|(g, t)| {
-            active
+        .zip(&centres)
+        .enumerate()
+        .map(|(i, ((g, _), &c))| {
+            let radius = active
                 .iter()
-                .filter(|(h, u)| h.axis == g.axis && h.class == g.class && u != t)
-                .map(|(h, _)| positions(h.vertex).distance(positions(g.vertex)))
+                .zip(&centres)
+                .enumerate()
+                .filter(|(j, ((h, _), _))| *j != i && peers(g, h))
+                .map(|(_, (_, d))| 2.0 * d.distance(c))
                 .fold(MAX_RADIUS, f32::min)
-                .max(MIN_RADIUS)
+                .max(MIN_RADIUS);
+            Kernel { guard: g, centre: c, radius }
         })
         .collect();
-    let centres: Vec<Vec3> = active.iter().map(|(g, _)| positions(g.vertex)).collect();
+    let residuals: Vec<f64> = active
+        .iter()
+        .map(|(g, t)| match t {
+            Target::Keep => 0.0,
+            Target::Value(x) => f64::from(field.get(&g.vertex).copied().unwrap_or(Vec3::ZERO)[g.axis] - x),
+        })
+        .collect();
+    // Kernel weights that give every guard its residual (the kernels overlap): one row per
+    // guard, the residual last.
+    let rows: Vec<Vec<f64>> = kernels
+        .iter()
+        .zip(&residuals)
+        .map(|(k, &res)| {
+            kernels
+                .iter()
+                .map(|h| {
+                    if std::ptr::eq(k, h) {
+                        1.0 + RIDGE
+                    } else if peers(k.guard, h.guard) {
+                        f64::from(h.at(k.centre))
+                    } else {
+                        0.0
+                    }
+                })
+                .chain([res])
+                .collect()
+        })
+        .collect();
+    let weights = solve(rows).unwrap_or(residuals);
     let mut out = BTreeMap::new();
     for (&v, &d) in field {
         let class = classes.get(&v).copied().unwrap_or(Class::Rigid);
@@ -211,30 +259,59 @@ pub fn correct(
         }
         let p = positions(v);
         let mut moved = d;
-        for axis in 0..2 {
-            let raw = d[axis];
-            let (mut sum, mut acc) = (0.0f32, 0.0f32);
-            for (((g, t), r), c) in active.iter().zip(&radii).zip(&centres) {
-                if g.axis != axis || g.class != class {
-                    continue;
-                }
-                let w = crate::rig::build::falloff(p.distance(*c) / r);
-                if w > 0.0 {
-                    sum += w;
-                    acc += w * match t {
-                        Target::Keep => raw,
-                        Target::Value(x) => *x,
-                    };
-                }
-            }
-            if sum > 0.0 {
-                let norm = sum.max(1.0);
-                moved[axis] = raw * (1.0 - sum / norm) + acc / norm;
+        for (k, w) in kernels.iter().zip(&weights) {
+            if k.guard.class == class {
+                moved[k.guard.axis] -= (w * f64::from(k.at(p))) as f32;
             }
         }
         out.insert(v, moved);
     }
     out
+}
+
+/// A guard's correction kernel.
+struct Kernel<'a> {
+    guard: &'a Guard,
+    centre: Vec3,
+    radius: f32,
+}
+
+impl Kernel<'_> {
+    fn at(&self, p: Vec3) -> f32 {
+        crate::rig::build::falloff(p.distance(self.centre) / self.radius)
+    }
+}
+
+/// Solution of the linear system whose rows are `[a_0 .. a_n-1, b]` (Gaussian elimination with
+/// partial pivoting; None when it is singular).
+fn solve(mut rows: Vec<Vec<f64>>) -> Option<Vec<f64>> {
+    let n = rows.len();
+    let at = |row: &[f64], k: usize| row.get(k).copied().unwrap_or(0.0);
+    for col in 0..n {
+        let (pivot, _) =
+            rows.iter().enumerate().skip(col).max_by(|(_, a), (_, b)| at(a, col).abs().total_cmp(&at(b, col).abs()))?;
+        rows.swap(col, pivot);
+        let (done, rest) = rows.split_at_mut(col + 1);
+        let top = done.last()?;
+        let p = at(top, col);
+        if p.abs() < 1e-9 {
+            return None;
+        }
+        for row in rest {
+            let f = at(row, col) / p;
+            if f != 0.0 {
+                for (x, y) in row.iter_mut().zip(top).skip(col) {
+                    *x -= f * y;
+                }
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    for (r, row) in rows.iter().enumerate().rev() {
+        let s: f64 = row.iter().zip(&x).skip(r + 1).map(|(a, b)| a * b).sum();
+        *x.get_mut(r)? = (at(row, n) - s) / at(row, r);
+    }
+    Some(x)
 }
 
 /// Motion of each guard in a field, in the units of the first FAP reading it (registration
@@ -280,50 +357,89 @@ mod tests {
         let d = Vec3::new(0.001, 0.004, 0.0005);
         let field: BTreeMap<u32, Vec3> = (0..5).map(|v| (v, d)).collect();
         let out = correct(31, &field, &guards, &classes, &metric);
-        assert_eq!(out[&0], d, "own point: the unit's motion");
-        assert_eq!(out[&1], Vec3::new(d.x, 0.0, d.z), "4.3 held vertically, x and z as the unit has them");
+        let within = |got: f32, want: f32| (got - want).abs() < 0.002 * d.y;
+        assert!(within(out[&0].y, d.y) && out[&0].x == d.x && out[&0].z == d.z, "own point: {}", out[&0]);
+        assert!(within(out[&1].y, 0.0) && out[&1].x == d.x && out[&1].z == d.z, "4.3 held vertically: {}", out[&1]);
         assert_eq!(out[&2], d, "beyond every kernel");
-        assert!(out[&3].y > 0.0 && out[&3].y < d.y, "blend between the two: {}", out[&3].y);
+        assert!(out[&3].y > 0.1 * d.y && out[&3].y < 0.9 * d.y, "between the two: {}", out[&3].y);
         assert_eq!(out[&4], d, "a rigid vertex is never corrected");
     }
 
     #[test]
-    fn guards_closer_than_the_smallest_radius_share_a_blend() {
-        let (a, b) = (Vec3::new(0.02, 0.05, 0.0), Vec3::new(0.022, 0.05, 0.0));
-        let guards = [guard(fp(4, 1), 0, a, 1, &[31]), guard(fp(4, 3), 1, b, 1, &[33])];
-        let metric = BTreeMap::from([(0, a), (1, b)]);
-        let d = Vec3::new(0.0, 0.004, 0.0);
-        let out = correct(31, &BTreeMap::from([(0, d), (1, d)]), &guards, &skin(2), &metric);
-        // Each kernel has radius MIN_RADIUS (5 mm), not 2 mm: at 4.3 the own kernel still weighs
-        // falloff(0.4) = 0.65, so 4.3 keeps 0.65 / 1.65 of the motion and 4.1 1 / 1.65.
-        let w = crate::rig::build::falloff(0.002 / MIN_RADIUS);
-        assert!((out[&1].y - d.y * w / (1.0 + w)).abs() < 1e-7, "4.3: {}", out[&1].y);
-        assert!((out[&0].y - d.y / (1.0 + w)).abs() < 1e-7, "4.1: {}", out[&0].y);
+    fn only_the_residual_is_taken_away() {
+        // A blink: the lid (3.1, own) moves 8 mm, the eye corner (3.7) 0.2 mm, a lid vertex
+        // between them 6 mm: the corner is brought to 0 and the lid vertex keeps almost all of
+        // its motion (fading the field to 0 near the corner took most of it).
+        let (lid, corner, between) =
+            (Vec3::new(0.032, 0.0, 0.0), Vec3::new(0.048, -0.003, 0.0), Vec3::new(0.042, -0.001, 0.0));
+        let guards = [guard(fp(3, 1), 0, lid, 1, &[19]), guard(fp(3, 7), 1, corner, 1, &[])];
+        let metric = BTreeMap::from([(0, lid), (1, corner), (2, between)]);
+        let field = BTreeMap::from([
+            (0, Vec3::new(0.0, -0.008, 0.0)),
+            (1, Vec3::new(0.0, -0.0002, 0.0)),
+            (2, Vec3::new(0.0, -0.006, 0.0)),
+        ]);
+        let out = correct(19, &field, &guards, &skin(3), &metric);
+        assert!((out[&0].y + 0.008).abs() < 1e-6, "lid: {}", out[&0].y);
+        assert!(out[&1].y.abs() < 1e-6, "corner: {}", out[&1].y);
+        assert!(out[&2].y < -0.0058 && out[&2].y > -0.006, "between: {}", out[&2].y);
     }
 
-    /// open_jaw: the inner lips touch at rest; measured on the open face, the upper lip's
-    /// kernel does not reach the lower lip, so each gets its target exactly.
+    #[test]
+    fn guards_closer_than_the_smallest_radius_still_get_their_targets() {
+        // 4.1 and 4.3 2 mm apart: both kernels have radius MIN_RADIUS (5 mm) and overlap; the
+        // solved weights still give each its target.
+        let (a, b, probe, far) = (
+            Vec3::new(0.02, 0.05, 0.0),
+            Vec3::new(0.022, 0.05, 0.0),
+            Vec3::new(0.025, 0.05, 0.0),
+            Vec3::new(0.04, 0.05, 0.0),
+        );
+        let guards = [guard(fp(4, 1), 0, a, 1, &[31]), guard(fp(4, 3), 1, b, 1, &[33])];
+        let metric = BTreeMap::from([(0, a), (1, b), (2, probe), (3, far)]);
+        let d = Vec3::new(0.0, 0.004, 0.0);
+        let field: BTreeMap<u32, Vec3> = (0..4).map(|v| (v, d)).collect();
+        let out = correct(31, &field, &guards, &skin(4), &metric);
+        assert!((out[&0].y - d.y).abs() < 0.005 * d.y, "4.1: {}", out[&0].y);
+        assert!(out[&1].y.abs() < 0.005 * d.y, "4.3: {}", out[&1].y);
+        // 3 mm beyond 4.3: inside its 5 mm kernel, between the target and the unit's motion.
+        assert!(out[&2].y > 0.0 && out[&2].y < 0.9 * d.y, "probe: {}", out[&2].y);
+        assert_eq!(out[&3], d, "beyond both kernels");
+    }
+
+    /// open_jaw: the inner lips touch at rest; measured on the open face, the upper and lower
+    /// lips' kernels do not pull against each other across the mouth.
     #[test]
     fn distances_on_the_open_jaw_keep_the_lips_apart() {
-        let rest = [Vec3::new(0.0, -0.04, 0.08), Vec3::new(0.0, -0.02, 0.09), Vec3::new(0.0, -0.0205, 0.09)];
+        let rest = [
+            Vec3::new(0.0, -0.04, 0.08),
+            Vec3::new(0.0, -0.02, 0.09),
+            Vec3::new(0.0, -0.0205, 0.09),
+            Vec3::new(0.0, -0.0185, 0.09),
+        ];
+        // Chin, upper lip (2.2), lower lip (2.3), a skin vertex 1.5 mm above the upper lip.
         let field = BTreeMap::from([
             (0, Vec3::new(0.0, -0.01, 0.0)),
             (1, Vec3::new(0.0, -0.001, 0.0)),
             (2, Vec3::new(0.0, -0.008, 0.0)),
+            (3, Vec3::new(0.0, -0.001, 0.0)),
         ]);
         let guards = [
             guard(fp(2, 1), 0, rest[0], 1, &[3, 18]),
             guard(fp(2, 2), 1, rest[1], 1, &[4]),
             guard(fp(2, 3), 2, rest[2], 1, &[5]),
         ];
-        let at_rest: BTreeMap<u32, Vec3> = (0..3).map(|v| (v, rest[v as usize])).collect();
-        let open: BTreeMap<u32, Vec3> = (0..3).map(|v| (v, rest[v as usize] + field[&v])).collect();
-        let out = correct(3, &field, &guards, &skin(3), &open);
-        assert_eq!(out[&0].y, -0.01, "chin keeps the jaw's motion");
-        assert_eq!(out[&1].y, 0.0, "upper lip held");
-        assert_eq!(out[&2].y, -0.01, "lower lip rides the chin");
-        let blended = correct(3, &field, &guards, &skin(3), &at_rest);
-        assert!(blended[&1].y < -1e-3 && blended[&2].y > -9e-3, "at rest the lips' kernels overlap: {blended:?}");
+        let at_rest: BTreeMap<u32, Vec3> = (0..4).map(|v| (v, rest[v as usize])).collect();
+        let open: BTreeMap<u32, Vec3> = (0..4).map(|v| (v, rest[v as usize] + field[&v])).collect();
+        let out = correct(3, &field, &guards, &skin(4), &open);
+        assert!((out[&0].y + 0.01).abs() < 1e-8, "chin keeps the jaw's motion: {}", out[&0].y);
+        assert!(out[&1].y.abs() < 1e-5, "upper lip held: {}", out[&1].y);
+        assert!((out[&2].y + 0.01).abs() < 1e-5, "lower lip rides the chin: {}", out[&2].y);
+        assert!(out[&3].y.abs() < 0.001, "skin above the lip moves less than the unit: {}", out[&3].y);
+        // At rest the lips are 0.5 mm apart: their kernels pull against each other, and the
+        // skin above the lip bulges the wrong way by millimetres.
+        let blended = correct(3, &field, &guards, &skin(4), &at_rest);
+        assert!(blended[&3].y > 0.005, "at rest: {blended:?}");
     }
 
     #[test]
