@@ -66,26 +66,48 @@ fn heldout_set_keeps_its_floor() {
 #[test]
 fn human_builtin_set_keeps_its_floor() {
     let r = run_on(HUMAN, &set::builtin(), &EvalOptions::default());
-    // With the arms lowered to the standard's posture (22 Dec 2026) the shoulders in the
-    // picture differ and the landmarks with them: 29 -> 34 within, 36 -> 41 spurious (the new
-    // ones within 40 units of the dead band).
-    check(&r, 34, 41, &[("brows raise", 10, 5), ("brows squeeze", 2, 0), ("eyelids", 6, 13)]);
+    // 22 Dec 2026: the arms lowered to the standard's posture (the shoulders in the picture
+    // differ) and the tables' cross-talk taken out (`rig::human::crosstalk`): 29 -> 31
+    // within, 36 -> 18 spurious.
+    check(&r, 31, 18, &[("brows raise", 9, 0), ("brows squeeze", 2, 0), ("eyelids", 5, 7)]);
 }
 
 #[test]
 fn human_heldout_set_keeps_its_floor() {
     let r = run_on(HUMAN, &heldout(), &EvalOptions::default());
-    check(&r, 17, 12, &[]);
+    check(&r, 18, 12, &[]);
+}
+
+/// The expression groups the oracle's points carry (it has no iris and no head pose).
+const ORACLE_GROUPS: [&str; 7] =
+    ["brows raise", "brows squeeze", "lip stretch/squeeze", "eyelids", "lip corner raise", "outer lips", "jaw"];
+
+fn oracle_recovers(path: &str, groups: &[&str]) -> Report {
+    let opts = EvalOptions { points: fba::synthesis_eval::PointSource::Oracle, ..EvalOptions::default() };
+    let r = run_on(path, &set::builtin(), &opts);
+    for &g in groups {
+        let row = r.groups().into_iter().find(|x| x.group == g).unwrap_or_else(|| panic!("group {g} missing"));
+        assert_eq!(row.within, row.driven, "{path}, {g}: {} of {} within", row.within, row.driven);
+    }
+    r
 }
 
 /// The oracle (the avatar's own feature points, posed and projected) bounds what landmarks can
-/// give: on the mask every expression group the points carry comes back within 0.7-1.4.
+/// give: on the mask every expression group the points carry but the brow squeeze comes back
+/// within 0.7-1.4.
 #[test]
 fn oracle_points_recover_the_mask_expressions() {
-    let opts = EvalOptions { points: fba::synthesis_eval::PointSource::Oracle, ..EvalOptions::default() };
-    let r = run_on(MASK, &set::builtin(), &opts);
-    for g in ["brows raise", "lip stretch/squeeze", "eyelids", "lip corner raise", "outer lips", "jaw"] {
-        let row = r.groups().into_iter().find(|x| x.group == g).unwrap_or_else(|| panic!("group {g} missing"));
-        assert_eq!(row.within, row.driven, "{g}: {} of {} within", row.within, row.driven);
-    }
+    let groups: Vec<&str> = ORACLE_GROUPS.into_iter().filter(|&g| g != "brows squeeze").collect();
+    oracle_recovers(MASK, &groups);
+}
+
+/// On the human every group the points carry comes back, and its tables move no other FAP's
+/// point (`rig::human::crosstalk`): the spurious FAPs left are those of the cases with a head
+/// pose, which the oracle does not undo (ears, tongue, chin; 54 before the cross-talk was
+/// taken out, 22 Dec 2026).
+#[test]
+fn oracle_points_recover_the_human_expressions() {
+    let r = oracle_recovers(HUMAN, &ORACLE_GROUPS);
+    let s = r.summary();
+    assert!(s.spurious <= 9, "{} spurious FAPs with the human's own points, at most 9", s.spurious);
 }
