@@ -289,8 +289,9 @@ fn read_points(a: &Avatar) -> Vec<(u8, (u8, u8), usize, f64)> {
 /// `CROSS_TALK` x |S| (so the evaluation's largest sends, 400 units, stay at 40, a third of
 /// the estimator's dead band of 120), and the own point moves S x FAPU within 3 %.
 const CROSS_TALK: f64 = 0.1;
-/// FAPs read relative to the chin's vertical motion (`estimate::faps::JAW_RELATIVE`).
-const JAW_RIDERS: [u8; 7] = [5, 10, 11, 18, 52, 57, 58];
+/// FAPs read relative to the chin's vertical motion (`estimate::faps::JAW_RELATIVE`): the
+/// lower lip, the chin and the tongue.
+const JAW_RIDERS: [u8; 9] = [5, 10, 11, 18, 44, 46, 52, 57, 58];
 
 #[test]
 fn unit_tables_move_their_own_point_and_not_the_others() {
@@ -331,7 +332,7 @@ fn unit_tables_move_their_own_point_and_not_the_others() {
                 {
                     continue;
                 }
-                // The lower lip rides on the jaw: measured relative to the chin.
+                // The lower lip and the tongue ride on the jaw: measured relative to the chin.
                 if jaw && axis == 1 && JAW_RIDERS.contains(&reader) {
                     d -= chin_drop;
                 }

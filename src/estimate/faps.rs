@@ -26,9 +26,11 @@ use crate::fap::{FapFrame, Fapu, NUM_FEATURE_POINTS};
 /// The 24 FAPs of the seed's Table I.
 pub const SEED_TABLE_I: [u8; 24] =
     [4, 5, 6, 7, 12, 13, 19, 20, 21, 22, 31, 32, 33, 34, 35, 36, 37, 38, 51, 52, 53, 54, 59, 60];
-/// Lower-lip and chin FAPs measured relative to the jaw (2.1) when open_jaw is estimated
-/// (all vertical: only the jaw's opening, as open_jaw sends it, is subtracted).
-pub const JAW_RELATIVE: [u8; 7] = [5, 10, 11, 18, 52, 57, 58];
+/// Lower-lip, chin and tongue FAPs measured relative to the jaw (2.1) when open_jaw is
+/// estimated (all vertical: only the jaw's opening, as open_jaw sends it, is subtracted). The
+/// tongue lies on the jaw's floor and opens with it, as the lower lip does: raise_tongue_tip
+/// (44) and raise_tongue (46) are its motion relative to the jaw.
+pub const JAW_RELATIVE: [u8; 9] = [5, 10, 11, 18, 44, 46, 52, 57, 58];
 /// Eyeball radius over iris radius (about 12 mm / 5.9 mm in adults) for FAPs 23-26.
 pub const EYEBALL_OVER_IRIS_RADIUS: f32 = 2.0;
 

@@ -10,9 +10,9 @@
 //!
 //! - the FAP's own point (and axis): the unit's motion is kept (so the nominal value still
 //!   gives V x FAPU, as measured on the uncorrected unit);
-//! - for open_jaw, the lower lip and chin points of the FAPs that ride on the jaw
-//!   ([`JAW_RIDERS`]): the chin's vertical motion (the lower lip opens with the jaw, as the
-//!   estimator, `estimate::faps::JAW_RELATIVE`, measures it);
+//! - for open_jaw, the lower lip, chin and tongue points of the FAPs that ride on the jaw
+//!   ([`JAW_RIDERS`]): the chin's vertical motion (the lower lip and the tongue open with the
+//!   jaw, as the estimator, `estimate::faps::JAW_RELATIVE`, measures them);
 //! - every other FAP-read point (x / y axes: what a camera sees) and the registration points
 //!   ([`REGISTRATION_POINTS`], both axes): zero.
 //!
@@ -60,8 +60,9 @@ pub const SAME_PLACE: f32 = 0.0015;
 /// RIGID_POINTS`): a table that moves them shifts every other reading.
 pub const REGISTRATION_POINTS: [FeaturePointId; 8] =
     [fp(3, 7), fp(3, 8), fp(3, 11), fp(3, 12), fp(9, 15), fp(9, 3), fp(9, 4), fp(9, 5)];
-/// FAPs whose feature points ride on the jaw (lower lip and chin, measured relative to 2.1).
-pub const JAW_RIDERS: [u8; 7] = [5, 10, 11, 18, 52, 57, 58];
+/// FAPs whose feature points ride on the jaw (lower lip, chin and tongue, measured relative
+/// to 2.1: `estimate::faps::JAW_RELATIVE`).
+pub const JAW_RIDERS: [u8; 9] = [5, 10, 11, 18, 44, 46, 52, 57, 58];
 
 /// Mesh class a kernel acts on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
