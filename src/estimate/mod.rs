@@ -27,6 +27,7 @@ pub mod inputs;
 pub mod iris;
 pub mod mesh;
 pub mod model;
+pub mod mouth;
 pub mod overlay;
 pub mod pipeline;
 pub mod points;

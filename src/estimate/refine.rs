@@ -19,6 +19,7 @@
 use glam::{Affine2, Mat2, Vec2};
 use image::RgbImage;
 
+use super::mouth::{extent, MouthOptions};
 use super::points::FeaturePoints;
 use crate::fap::tables::{fp, FeaturePointId};
 
@@ -29,6 +30,13 @@ use crate::fap::tables::{fp, FeaturePointId};
 /// (`docs/synthesis-eval.md`).
 pub const TRACKED_POINTS: [FeaturePointId; 8] =
     [fp(4, 1), fp(4, 2), fp(4, 3), fp(4, 4), fp(4, 5), fp(4, 6), fp(8, 3), fp(8, 4)];
+
+/// The points found by [`search`] instead of Lucas-Kanade: the outer lip corners. A corner's
+/// patch is mostly the lip line, an edge along the very direction in which a stretch or a
+/// squeeze moves it, so Lucas-Kanade measures only its motion across the line (on the mask
+/// sample a stretch of 15.8 px read 0: `docs/synthesis-eval.md`); the corner's tip is seen
+/// only by comparing whole patches over the range a corner can move.
+pub const SEARCHED_POINTS: [FeaturePointId; 2] = [fp(8, 3), fp(8, 4)];
 
 /// Settings of [`refine_points`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,6 +58,13 @@ pub struct RefineOptions {
     /// A patch whose weaker gradient direction carries less than this fraction of the
     /// stronger one's energy is an edge: only the motion across it is measured.
     pub min_eigen_ratio: f32,
+    /// Lip corners ([`SEARCHED_POINTS`]) are found by an exhaustive correlation search over
+    /// this fraction of the neutral mouth width (8.3 to 8.4) along the mouth, either side of
+    /// where the corner would be without motion (0: track them like the brows).
+    pub corner_search_over_mouth: f32,
+    /// Move the lip corners along the mouth by the change of the lip line's extent
+    /// ([`super::mouth`]); None: leave that to the patch.
+    pub mouth_extent: Option<MouthOptions>,
 }
 
 impl Default for RefineOptions {
@@ -62,6 +77,8 @@ impl Default for RefineOptions {
             max_round_trip: 1.0,
             min_correlation_gain: 0.02,
             min_eigen_ratio: 0.15,
+            corner_search_over_mouth: 0.3,
+            mouth_extent: Some(MouthOptions::default()),
         }
     }
 }
@@ -99,7 +116,7 @@ impl Grey {
 
     /// Bilinear sample at pixel-centre coordinates (pixel (i, j) has its centre at (i, j));
     /// None outside the picture.
-    fn sample(&self, p: Vec2) -> Option<f32> {
+    pub(crate) fn sample(&self, p: Vec2) -> Option<f32> {
         if !(p.x >= 0.0 && p.y >= 0.0 && p.x <= (self.width - 1) as f32 && p.y <= (self.height - 1) as f32) {
             return None;
         }
@@ -276,6 +293,65 @@ fn correlation(a: &Grey, b: &Grey, p: Vec2, q: Vec2, linear: Mat2, r: i32) -> Op
     (d > 1e-3).then(|| sxy / d)
 }
 
+/// Find the neutral patch of `from` around `p` (level-0 coordinates) in `to` by exhaustive
+/// zero-mean normalised correlation: the patch warped by `forward` (neutral to current), its
+/// centre moved over `±reach.x` x `±reach.y` neutral-frame pixels from where `forward` puts
+/// `p` (no motion), on the half-size level in 2 px steps, then on the picture in 1 px steps
+/// around the best, with a parabola through the neighbours for the sub-pixel peak. Returns the
+/// position in `to` and its correlation.
+fn search(from: &Pyramid, to: &Pyramid, p: Vec2, forward: Affine2, radius: f32, reach: Vec2) -> Option<(Vec2, f32)> {
+    let linear = forward.matrix2;
+    let home = forward.transform_point2(p);
+    let at = |level: usize, o: Vec2, r: i32| -> Option<f32> {
+        let (f, t) = (from.0.get(level)?, to.0.get(level)?);
+        correlation(f, t, to_level(p, level), to_level(home + linear * o, level), linear, r)
+    };
+    // Coarse: the half-size level when there is one.
+    let coarse = usize::from(from.levels().min(to.levels()) > 1);
+    let step = (1u32 << coarse) as f32;
+    let r_coarse = ((radius / step).round() as i32).max(3);
+    let (nx, ny) = ((reach.x / step).ceil() as i32, (reach.y / step).ceil() as i32);
+    let mut best: Option<(Vec2, f32)> = None;
+    for j in -ny..=ny {
+        for i in -nx..=nx {
+            let o = Vec2::new(i as f32, j as f32) * step;
+            if let Some(c) = at(coarse, o, r_coarse) {
+                if best.is_none_or(|(_, b)| c > b) {
+                    best = Some((o, c));
+                }
+            }
+        }
+    }
+    let (mut o, _) = best?;
+    // Fine: 1 px steps on the picture around the coarse peak.
+    let r = (radius.round() as i32).max(3);
+    let mut fine: Option<(Vec2, f32)> = None;
+    let span = step as i32;
+    for j in -span..=span {
+        for i in -span..=span {
+            let q = o + Vec2::new(i as f32, j as f32);
+            if let Some(c) = at(0, q, r) {
+                if fine.is_none_or(|(_, b)| c > b) {
+                    fine = Some((q, c));
+                }
+            }
+        }
+    }
+    let (q, c) = fine?;
+    o = q;
+    // Sub-pixel: a parabola through the peak and its neighbours, per axis.
+    let mut sub = o;
+    for axis in [Vec2::X, Vec2::Y] {
+        if let (Some(a), Some(b)) = (at(0, o - axis, r), at(0, o + axis, r)) {
+            let d = a - 2.0 * c + b;
+            if d < -1e-6 {
+                sub += axis * (0.5 * (a - b) / d).clamp(-0.5, 0.5);
+            }
+        }
+    }
+    Some((home + linear * sub, c))
+}
+
 /// Refine `current`'s [`TRACKED_POINTS`] by tracking their neutral patches. `to_neutral` maps
 /// the current picture's points onto the neutral ones (the registration); its inverse warps
 /// the patches.
@@ -299,8 +375,42 @@ pub fn refine_points(
     }
     let linear = forward.matrix2;
     let radius = (eyes * opts.patch_over_eye_distance).clamp(3.0, 24.0);
+    let mouth = match (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) {
+        (Some(a), Some(b)) => a.distance(b),
+        _ => 0.0,
+    };
     for id in TRACKED_POINTS {
         let (Some(p), Some(start)) = (neutral.get(id), current.get(id)) else { continue };
+        if SEARCHED_POINTS.contains(&id) && opts.corner_search_over_mouth > 0.0 && mouth > 0.0 {
+            let reach = Vec2::new(1.0, 0.5) * (mouth * opts.corner_search_over_mouth);
+            match search(neutral_pyramid, current_pyramid, p, forward, radius, reach) {
+                Some((q, corr)) if corr >= opts.min_correlation => {
+                    let at_start = correlation(
+                        neutral_pyramid.0.first().unwrap_or(&Grey::EMPTY),
+                        current_pyramid.0.first().unwrap_or(&Grey::EMPTY),
+                        to_level(p, 0),
+                        to_level(start, 0),
+                        linear,
+                        radius.round() as i32,
+                    )
+                    .unwrap_or(-1.0);
+                    if q.distance(start) > 0.5 && corr - at_start < opts.min_correlation_gain {
+                        report.kept.push((
+                            id,
+                            format!("correlation {corr:.2} not clearly above the landmark's {at_start:.2}"),
+                        ));
+                    } else {
+                        out.set(id, q);
+                        report.tracked.push(id);
+                    }
+                }
+                Some((_, corr)) => {
+                    report.kept.push((id, format!("correlation {corr:.2} < {:.2}", opts.min_correlation)))
+                }
+                None => report.kept.push((id, "patch outside the picture or without texture".into())),
+            }
+            continue;
+        }
         let Some((q, corr, edge)) = track(neutral_pyramid, current_pyramid, p, start, linear, radius, opts) else {
             report.kept.push((id, "patch outside the picture or without texture".into()));
             continue;
@@ -351,7 +461,48 @@ pub fn refine_points(
             None => report.kept.push((id, "tracking back failed".into())),
         }
     }
+    if let Some(m) = &opts.mouth_extent {
+        along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
+    }
     (out, report)
+}
+
+/// Move the lip corners of `out` along the mouth by the change of the lip line's extent from
+/// the neutral picture to the current one ([`super::mouth::extent`]), keeping their position
+/// across the mouth. A side whose line is not seen in both pictures is left as it is.
+fn along_mouth(
+    neutral_pyramid: &Pyramid,
+    neutral: &FeaturePoints,
+    current_pyramid: &Pyramid,
+    forward: Affine2,
+    opts: &MouthOptions,
+    out: &mut FeaturePoints,
+    report: &mut RefineReport,
+) {
+    let (Some(l), Some(r)) = (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) else { return };
+    let (Some(gn), Some(gc)) = (neutral_pyramid.0.first(), current_pyramid.0.first()) else { return };
+    let width = l.distance(r);
+    let Some(axis) = (l - r).try_normalize() else { return };
+    let centre = (l + r) / 2.0;
+    let scale = forward.matrix2.determinant().abs().sqrt();
+    let (centre_c, Some(axis_c)) = (forward.transform_point2(centre), (forward.matrix2 * axis).try_normalize()) else {
+        return;
+    };
+    for (id, sign) in [(fp(8, 3), 1.0f32), (fp(8, 4), -1.0)] {
+        let (Some(p), Some(q)) = (neutral.get(id), out.get(id)) else { continue };
+        let a = extent(gn, centre, axis * sign, width, opts);
+        let b = extent(gc, centre_c, axis_c * sign, width * scale, opts);
+        let (Some(a), Some(b)) = (a, b) else {
+            report.kept.push((id, "lip line not seen along the mouth".into()));
+            continue;
+        };
+        let u = axis_c * sign;
+        let target = forward.transform_point2(p) + u * (b - a * scale);
+        out.set(id, q + u * (target - q).dot(u));
+        if !report.tracked.contains(&id) {
+            report.tracked.push(id);
+        }
+    }
 }
 
 #[cfg(test)]
