@@ -84,6 +84,15 @@ fn bench(c: &mut Criterion) {
         refiner.refine(&mut p, &moved);
         p
     });
+    // A/B: the lip corners tracked by Lucas-Kanade like the brows (before 22 Dec 2026: no
+    // correlation search, no lip-line extent).
+    let lk_only = RefineOptions { corner_search_over_mouth: 0.0, mouth_extent: None, ..RefineOptions::default() };
+    let refiner_lk = Refiner::new(&img, &neutral.points, opts.registration, lk_only);
+    cpu(c, "stage_refine_640x480_lk_corners_cpu", || {
+        let mut p = current.clone();
+        refiner_lk.refine(&mut p, &moved);
+        p
+    });
 }
 
 criterion_group! {

@@ -542,6 +542,39 @@ mod tests {
         assert!(got.distance(brow + d) < 0.1, "{got} vs {}", brow + d);
     }
 
+    /// Skin with a dark mouth line from x0 to x1 at y = 120 and textured blobs above (the
+    /// eyes' region, for the patch size).
+    fn mouth(x0: f32, x1: f32) -> RgbImage {
+        RgbImage::from_fn(240, 200, |x, y| {
+            let (xf, yf) = (x as f32, y as f32);
+            let v = if xf >= x0 && xf <= x1 && (yf - 120.0).abs() <= 1.5 { 50 } else { 190 };
+            image::Rgb([v, v, v])
+        })
+    }
+
+    #[test]
+    fn stretched_lip_corners_follow_the_lip_line() {
+        let (a, b) = (Pyramid::new(&mouth(80.0, 160.0), 3), Pyramid::new(&mouth(70.0, 170.0), 3));
+        let neutral = points(&[
+            (fp(3, 11), Vec2::new(100.0, 60.0)),
+            (fp(3, 12), Vec2::new(140.0, 60.0)),
+            (fp(8, 3), Vec2::new(160.0, 120.0)),
+            (fp(8, 4), Vec2::new(80.0, 120.0)),
+        ]);
+        // The landmark model saw a fifth of the 10 px stretch, and put the corners 1 px low.
+        let current = points(&[(fp(8, 3), Vec2::new(162.0, 121.0)), (fp(8, 4), Vec2::new(78.0, 121.0))]);
+        let (out, report) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions::default());
+        let (l, r) = (out.get(fp(8, 3)).unwrap(), out.get(fp(8, 4)).unwrap());
+        assert!((l.x - 170.0).abs() < 1.0 && (r.x - 70.0).abs() < 1.0, "{l} {r} {report:?}");
+        // Across the mouth the landmark (or the patch) decides, not the line's extent.
+        assert!((l.y - 120.0).abs() <= 1.01 && (r.y - 120.0).abs() <= 1.01, "{l} {r}");
+        // The same picture: nothing moves.
+        let (same, _) = refine_points(&a, &neutral, &a, &neutral, Affine2::IDENTITY, &RefineOptions::default());
+        for id in [fp(8, 3), fp(8, 4)] {
+            assert!(same.get(id).unwrap().distance(neutral.get(id).unwrap()) < 0.3, "{id}");
+        }
+    }
+
     #[test]
     fn a_flat_patch_keeps_the_landmark() {
         let flat = RgbImage::from_pixel(120, 120, image::Rgb([90, 90, 90]));
