@@ -467,9 +467,14 @@ pub fn refine_points(
     (out, report)
 }
 
+/// Smallest motion along the mouth (pixels) of a lip corner, as located or tracked, whose
+/// direction the lip line's extent must follow ([`along_mouth`]).
+const MIN_EVIDENCE_PX: f32 = 0.5;
+
 /// Move the lip corners of `out` along the mouth by the change of the lip line's extent from
 /// the neutral picture to the current one ([`super::mouth::extent`]), keeping their position
-/// across the mouth. A side whose line is not seen in both pictures is left as it is.
+/// across the mouth. A side whose line is not seen in both pictures, or whose extent moves the
+/// corner against the direction in which it was located or tracked, is left as it is.
 fn along_mouth(
     neutral_pyramid: &Pyramid,
     neutral: &FeaturePoints,
@@ -497,7 +502,16 @@ fn along_mouth(
             continue;
         };
         let u = axis_c * sign;
-        let target = forward.transform_point2(p) + u * (b - a * scale);
+        let home = forward.transform_point2(p);
+        // The extent misreads when the lips bunch or the mouth turns away (on the human a
+        // squeeze's corner read 15 px outward, a yawed stretch's 19 px inward): it may only
+        // carry the corner further the way the landmark or the patch already moved it.
+        let (seen, line) = ((q - home).dot(u), b - a * scale);
+        if seen.abs() >= MIN_EVIDENCE_PX && seen * line < 0.0 {
+            report.kept.push((id, format!("lip line's extent {line:.1} px against the points' {seen:.1} px")));
+            continue;
+        }
+        let target = home + u * line;
         out.set(id, q + u * (target - q).dot(u));
         if !report.tracked.contains(&id) {
             report.tracked.push(id);
@@ -572,6 +586,30 @@ mod tests {
         let (same, _) = refine_points(&a, &neutral, &a, &neutral, Affine2::IDENTITY, &RefineOptions::default());
         for id in [fp(8, 3), fp(8, 4)] {
             assert!(same.get(id).unwrap().distance(neutral.get(id).unwrap()) < 0.3, "{id}");
+        }
+    }
+
+    #[test]
+    fn the_extent_does_not_turn_a_corner_around() {
+        let (a, b) = (Pyramid::new(&mouth(80.0, 160.0), 3), Pyramid::new(&mouth(70.0, 170.0), 3));
+        let (l, r) = (fp(8, 3), fp(8, 4));
+        let neutral = points(&[(l, Vec2::new(160.0, 120.0)), (r, Vec2::new(80.0, 120.0))]);
+        let run = |lx: f32| {
+            let mut out = points(&[(l, Vec2::new(lx, 120.0)), (r, Vec2::new(78.0, 120.0))]);
+            let mut report = RefineReport::default();
+            along_mouth(&a, &neutral, &b, Affine2::IDENTITY, &MouthOptions::default(), &mut out, &mut report);
+            (out.get(l).unwrap().x, out.get(r).unwrap().x, report)
+        };
+        // The line reads 10 px outward on each side; the left corner was located 3 px inward:
+        // it stays, the right one (located 2 px outward) follows the line.
+        let (lx, rx, report) = run(157.0);
+        assert_eq!(lx, 157.0, "{report:?}");
+        assert!((rx - 70.0).abs() < 1.0, "{rx}");
+        assert!(report.kept.iter().any(|(id, why)| *id == l && why.contains("against")), "{report:?}");
+        // Located 2 px outward, or not moved at all: the line carries it.
+        for start in [162.0, 160.2] {
+            let (lx, _, _) = run(start);
+            assert!((lx - 170.0).abs() < 1.0, "{start} -> {lx}");
         }
     }
 
