@@ -19,6 +19,7 @@
 use glam::{Affine2, Mat2, Vec2};
 use image::RgbImage;
 
+use super::mouth::{extent, MouthOptions};
 use super::points::FeaturePoints;
 use crate::fap::tables::{fp, FeaturePointId};
 
@@ -29,6 +30,13 @@ use crate::fap::tables::{fp, FeaturePointId};
 /// (`docs/synthesis-eval.md`).
 pub const TRACKED_POINTS: [FeaturePointId; 8] =
     [fp(4, 1), fp(4, 2), fp(4, 3), fp(4, 4), fp(4, 5), fp(4, 6), fp(8, 3), fp(8, 4)];
+
+/// The points found by [`search`] instead of Lucas-Kanade: the outer lip corners. A corner's
+/// patch is mostly the lip line, an edge along the very direction in which a stretch or a
+/// squeeze moves it, so Lucas-Kanade measures only its motion across the line (on the mask
+/// sample a stretch of 15.8 px read 0: `docs/synthesis-eval.md`); the corner's tip is seen
+/// only by comparing whole patches over the range a corner can move.
+pub const SEARCHED_POINTS: [FeaturePointId; 2] = [fp(8, 3), fp(8, 4)];
 
 /// Settings of [`refine_points`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,6 +58,13 @@ pub struct RefineOptions {
     /// A patch whose weaker gradient direction carries less than this fraction of the
     /// stronger one's energy is an edge: only the motion across it is measured.
     pub min_eigen_ratio: f32,
+    /// Lip corners ([`SEARCHED_POINTS`]) are found by an exhaustive correlation search over
+    /// this fraction of the neutral mouth width (8.3 to 8.4) along the mouth, either side of
+    /// where the corner would be without motion (0: track them like the brows).
+    pub corner_search_over_mouth: f32,
+    /// Move the lip corners along the mouth by the change of the lip line's extent
+    /// ([`super::mouth`]); None: leave that to the patch.
+    pub mouth_extent: Option<MouthOptions>,
 }
 
 impl Default for RefineOptions {
@@ -62,6 +77,8 @@ impl Default for RefineOptions {
             max_round_trip: 1.0,
             min_correlation_gain: 0.02,
             min_eigen_ratio: 0.15,
+            corner_search_over_mouth: 0.3,
+            mouth_extent: Some(MouthOptions::default()),
         }
     }
 }
@@ -99,7 +116,7 @@ impl Grey {
 
     /// Bilinear sample at pixel-centre coordinates (pixel (i, j) has its centre at (i, j));
     /// None outside the picture.
-    fn sample(&self, p: Vec2) -> Option<f32> {
+    pub(crate) fn sample(&self, p: Vec2) -> Option<f32> {
         if !(p.x >= 0.0 && p.y >= 0.0 && p.x <= (self.width - 1) as f32 && p.y <= (self.height - 1) as f32) {
             return None;
         }
@@ -276,6 +293,65 @@ fn correlation(a: &Grey, b: &Grey, p: Vec2, q: Vec2, linear: Mat2, r: i32) -> Op
     (d > 1e-3).then(|| sxy / d)
 }
 
+/// Find the neutral patch of `from` around `p` (level-0 coordinates) in `to` by exhaustive
+/// zero-mean normalised correlation: the patch warped by `forward` (neutral to current), its
+/// centre moved over `±reach.x` x `±reach.y` neutral-frame pixels from where `forward` puts
+/// `p` (no motion), on the half-size level in 2 px steps, then on the picture in 1 px steps
+/// around the best, with a parabola through the neighbours for the sub-pixel peak. Returns the
+/// position in `to` and its correlation.
+fn search(from: &Pyramid, to: &Pyramid, p: Vec2, forward: Affine2, radius: f32, reach: Vec2) -> Option<(Vec2, f32)> {
+    let linear = forward.matrix2;
+    let home = forward.transform_point2(p);
+    let at = |level: usize, o: Vec2, r: i32| -> Option<f32> {
+        let (f, t) = (from.0.get(level)?, to.0.get(level)?);
+        correlation(f, t, to_level(p, level), to_level(home + linear * o, level), linear, r)
+    };
+    // Coarse: the half-size level when there is one.
+    let coarse = usize::from(from.levels().min(to.levels()) > 1);
+    let step = (1u32 << coarse) as f32;
+    let r_coarse = ((radius / step).round() as i32).max(3);
+    let (nx, ny) = ((reach.x / step).ceil() as i32, (reach.y / step).ceil() as i32);
+    let mut best: Option<(Vec2, f32)> = None;
+    for j in -ny..=ny {
+        for i in -nx..=nx {
+            let o = Vec2::new(i as f32, j as f32) * step;
+            if let Some(c) = at(coarse, o, r_coarse) {
+                if best.is_none_or(|(_, b)| c > b) {
+                    best = Some((o, c));
+                }
+            }
+        }
+    }
+    let (mut o, _) = best?;
+    // Fine: 1 px steps on the picture around the coarse peak.
+    let r = (radius.round() as i32).max(3);
+    let mut fine: Option<(Vec2, f32)> = None;
+    let span = step as i32;
+    for j in -span..=span {
+        for i in -span..=span {
+            let q = o + Vec2::new(i as f32, j as f32);
+            if let Some(c) = at(0, q, r) {
+                if fine.is_none_or(|(_, b)| c > b) {
+                    fine = Some((q, c));
+                }
+            }
+        }
+    }
+    let (q, c) = fine?;
+    o = q;
+    // Sub-pixel: a parabola through the peak and its neighbours, per axis.
+    let mut sub = o;
+    for axis in [Vec2::X, Vec2::Y] {
+        if let (Some(a), Some(b)) = (at(0, o - axis, r), at(0, o + axis, r)) {
+            let d = a - 2.0 * c + b;
+            if d < -1e-6 {
+                sub += axis * (0.5 * (a - b) / d).clamp(-0.5, 0.5);
+            }
+        }
+    }
+    Some((home + linear * sub, c))
+}
+
 /// Refine `current`'s [`TRACKED_POINTS`] by tracking their neutral patches. `to_neutral` maps
 /// the current picture's points onto the neutral ones (the registration); its inverse warps
 /// the patches.
@@ -299,8 +375,42 @@ pub fn refine_points(
     }
     let linear = forward.matrix2;
     let radius = (eyes * opts.patch_over_eye_distance).clamp(3.0, 24.0);
+    let mouth = match (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) {
+        (Some(a), Some(b)) => a.distance(b),
+        _ => 0.0,
+    };
     for id in TRACKED_POINTS {
         let (Some(p), Some(start)) = (neutral.get(id), current.get(id)) else { continue };
+        if SEARCHED_POINTS.contains(&id) && opts.corner_search_over_mouth > 0.0 && mouth > 0.0 {
+            let reach = Vec2::new(1.0, 0.5) * (mouth * opts.corner_search_over_mouth);
+            match search(neutral_pyramid, current_pyramid, p, forward, radius, reach) {
+                Some((q, corr)) if corr >= opts.min_correlation => {
+                    let at_start = correlation(
+                        neutral_pyramid.0.first().unwrap_or(&Grey::EMPTY),
+                        current_pyramid.0.first().unwrap_or(&Grey::EMPTY),
+                        to_level(p, 0),
+                        to_level(start, 0),
+                        linear,
+                        radius.round() as i32,
+                    )
+                    .unwrap_or(-1.0);
+                    if q.distance(start) > 0.5 && corr - at_start < opts.min_correlation_gain {
+                        report.kept.push((
+                            id,
+                            format!("correlation {corr:.2} not clearly above the landmark's {at_start:.2}"),
+                        ));
+                    } else {
+                        out.set(id, q);
+                        report.tracked.push(id);
+                    }
+                }
+                Some((_, corr)) => {
+                    report.kept.push((id, format!("correlation {corr:.2} < {:.2}", opts.min_correlation)))
+                }
+                None => report.kept.push((id, "patch outside the picture or without texture".into())),
+            }
+            continue;
+        }
         let Some((q, corr, edge)) = track(neutral_pyramid, current_pyramid, p, start, linear, radius, opts) else {
             report.kept.push((id, "patch outside the picture or without texture".into()));
             continue;
@@ -351,7 +461,62 @@ pub fn refine_points(
             None => report.kept.push((id, "tracking back failed".into())),
         }
     }
+    if let Some(m) = &opts.mouth_extent {
+        along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
+    }
     (out, report)
+}
+
+/// Smallest motion along the mouth (pixels) of a lip corner, as located or tracked, whose
+/// direction the lip line's extent must follow ([`along_mouth`]).
+const MIN_EVIDENCE_PX: f32 = 0.5;
+
+/// Move the lip corners of `out` along the mouth by the change of the lip line's extent from
+/// the neutral picture to the current one ([`super::mouth::extent`]), keeping their position
+/// across the mouth. A side whose line is not seen in both pictures, or whose extent moves the
+/// corner against the direction in which it was located or tracked, is left as it is.
+fn along_mouth(
+    neutral_pyramid: &Pyramid,
+    neutral: &FeaturePoints,
+    current_pyramid: &Pyramid,
+    forward: Affine2,
+    opts: &MouthOptions,
+    out: &mut FeaturePoints,
+    report: &mut RefineReport,
+) {
+    let (Some(l), Some(r)) = (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) else { return };
+    let (Some(gn), Some(gc)) = (neutral_pyramid.0.first(), current_pyramid.0.first()) else { return };
+    let width = l.distance(r);
+    let Some(axis) = (l - r).try_normalize() else { return };
+    let centre = (l + r) / 2.0;
+    let scale = forward.matrix2.determinant().abs().sqrt();
+    let (centre_c, Some(axis_c)) = (forward.transform_point2(centre), (forward.matrix2 * axis).try_normalize()) else {
+        return;
+    };
+    for (id, sign) in [(fp(8, 3), 1.0f32), (fp(8, 4), -1.0)] {
+        let (Some(p), Some(q)) = (neutral.get(id), out.get(id)) else { continue };
+        let a = extent(gn, centre, axis * sign, width, opts);
+        let b = extent(gc, centre_c, axis_c * sign, width * scale, opts);
+        let (Some(a), Some(b)) = (a, b) else {
+            report.kept.push((id, "lip line not seen along the mouth".into()));
+            continue;
+        };
+        let u = axis_c * sign;
+        let home = forward.transform_point2(p);
+        // The extent misreads when the lips bunch or the mouth turns away (on the human a
+        // squeeze's corner read 15 px outward, a yawed stretch's 19 px inward): it may only
+        // carry the corner further the way the landmark or the patch already moved it.
+        let (seen, line) = ((q - home).dot(u), b - a * scale);
+        if seen.abs() >= MIN_EVIDENCE_PX && seen * line < 0.0 {
+            report.kept.push((id, format!("lip line's extent {line:.1} px against the points' {seen:.1} px")));
+            continue;
+        }
+        let target = home + u * line;
+        out.set(id, q + u * (target - q).dot(u));
+        if !report.tracked.contains(&id) {
+            report.tracked.push(id);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -389,6 +554,63 @@ mod tests {
         assert_eq!(report.tracked, vec![fp(4, 1)], "{report:?}");
         let got = out.get(fp(4, 1)).unwrap();
         assert!(got.distance(brow + d) < 0.1, "{got} vs {}", brow + d);
+    }
+
+    /// Skin with a dark mouth line from x0 to x1 at y = 120 and textured blobs above (the
+    /// eyes' region, for the patch size).
+    fn mouth(x0: f32, x1: f32) -> RgbImage {
+        RgbImage::from_fn(240, 200, |x, y| {
+            let (xf, yf) = (x as f32, y as f32);
+            let v = if xf >= x0 && xf <= x1 && (yf - 120.0).abs() <= 1.5 { 50 } else { 190 };
+            image::Rgb([v, v, v])
+        })
+    }
+
+    #[test]
+    fn stretched_lip_corners_follow_the_lip_line() {
+        let (a, b) = (Pyramid::new(&mouth(80.0, 160.0), 3), Pyramid::new(&mouth(70.0, 170.0), 3));
+        let neutral = points(&[
+            (fp(3, 11), Vec2::new(100.0, 60.0)),
+            (fp(3, 12), Vec2::new(140.0, 60.0)),
+            (fp(8, 3), Vec2::new(160.0, 120.0)),
+            (fp(8, 4), Vec2::new(80.0, 120.0)),
+        ]);
+        // The landmark model saw a fifth of the 10 px stretch, and put the corners 1 px low.
+        let current = points(&[(fp(8, 3), Vec2::new(162.0, 121.0)), (fp(8, 4), Vec2::new(78.0, 121.0))]);
+        let (out, report) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions::default());
+        let (l, r) = (out.get(fp(8, 3)).unwrap(), out.get(fp(8, 4)).unwrap());
+        assert!((l.x - 170.0).abs() < 1.0 && (r.x - 70.0).abs() < 1.0, "{l} {r} {report:?}");
+        // Across the mouth the landmark (or the patch) decides, not the line's extent.
+        assert!((l.y - 120.0).abs() <= 1.01 && (r.y - 120.0).abs() <= 1.01, "{l} {r}");
+        // The same picture: nothing moves.
+        let (same, _) = refine_points(&a, &neutral, &a, &neutral, Affine2::IDENTITY, &RefineOptions::default());
+        for id in [fp(8, 3), fp(8, 4)] {
+            assert!(same.get(id).unwrap().distance(neutral.get(id).unwrap()) < 0.3, "{id}");
+        }
+    }
+
+    #[test]
+    fn the_extent_does_not_turn_a_corner_around() {
+        let (a, b) = (Pyramid::new(&mouth(80.0, 160.0), 3), Pyramid::new(&mouth(70.0, 170.0), 3));
+        let (l, r) = (fp(8, 3), fp(8, 4));
+        let neutral = points(&[(l, Vec2::new(160.0, 120.0)), (r, Vec2::new(80.0, 120.0))]);
+        let run = |lx: f32| {
+            let mut out = points(&[(l, Vec2::new(lx, 120.0)), (r, Vec2::new(78.0, 120.0))]);
+            let mut report = RefineReport::default();
+            along_mouth(&a, &neutral, &b, Affine2::IDENTITY, &MouthOptions::default(), &mut out, &mut report);
+            (out.get(l).unwrap().x, out.get(r).unwrap().x, report)
+        };
+        // The line reads 10 px outward on each side; the left corner was located 3 px inward:
+        // it stays, the right one (located 2 px outward) follows the line.
+        let (lx, rx, report) = run(157.0);
+        assert_eq!(lx, 157.0, "{report:?}");
+        assert!((rx - 70.0).abs() < 1.0, "{rx}");
+        assert!(report.kept.iter().any(|(id, why)| *id == l && why.contains("against")), "{report:?}");
+        // Located 2 px outward, or not moved at all: the line carries it.
+        for start in [162.0, 160.2] {
+            let (lx, _, _) = run(start);
+            assert!((lx - 170.0).abs() < 1.0, "{start} -> {lx}");
+        }
     }
 
     #[test]
