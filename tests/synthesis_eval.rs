@@ -47,16 +47,23 @@ fn check(r: &Report, within: usize, spurious: usize, groups: &[GroupFloor]) {
 fn builtin_set_keeps_its_floor() {
     let r = run(&set::builtin());
     assert_eq!(r.summary().driven, 55);
-    // Before issue 18's fixes: 16 within, 68 spurious (gaze 48, eyelids 0 of 8 within).
-    check(&r, 18, 27, &[("gaze", 4, 0), ("eyelids", 4, 9), ("head", 5, 5), ("lip corner raise", 5, 2)]);
+    // Before issue 18's fixes: 16 within, 68 spurious (gaze 48, eyelids 0 of 8 within); the lip
+    // corners by correlation search (22 Dec 2026): 18 -> 22 within, stretch / squeeze 0 -> 4.
+    check(
+        &r,
+        22,
+        27,
+        &[("gaze", 4, 0), ("eyelids", 4, 9), ("head", 5, 5), ("lip corner raise", 5, 2), ("lip stretch/squeeze", 4, 0)],
+    );
 }
 
 #[test]
 fn heldout_set_keeps_its_floor() {
     let r = run(&heldout());
     assert_eq!(r.summary().driven, 24);
-    // Before: 11 within, 33 spurious (gaze 28, eyelids 0 of 4 within).
-    check(&r, 13, 10, &[("gaze", 4, 0), ("eyelids", 2, 7), ("head", 6, 1)]);
+    // Before: 11 within, 33 spurious (gaze 28, eyelids 0 of 4 within); 13 -> 15 within with the
+    // lip corners by correlation search (22 Dec 2026).
+    check(&r, 15, 10, &[("gaze", 4, 0), ("eyelids", 2, 7), ("head", 6, 1)]);
 }
 
 // The human sample (samples/human.wrl): drawn brows and lip line that patch tracking against
@@ -67,9 +74,14 @@ fn heldout_set_keeps_its_floor() {
 fn human_builtin_set_keeps_its_floor() {
     let r = run_on(HUMAN, &set::builtin(), &EvalOptions::default());
     // 22 Dec 2026: the arms lowered to the standard's posture (the shoulders in the picture
-    // differ) and the tables' cross-talk taken out (`rig::human::crosstalk`): 29 -> 31
-    // within, 36 -> 18 spurious.
-    check(&r, 31, 18, &[("brows raise", 9, 0), ("brows squeeze", 2, 0), ("eyelids", 5, 7)]);
+    // differ), the tables' cross-talk taken out (`rig::human::crosstalk`) and the lip corners
+    // found by correlation search: 29 -> 32 within, 36 -> 17 spurious.
+    check(
+        &r,
+        32,
+        17,
+        &[("brows raise", 9, 0), ("brows squeeze", 2, 0), ("eyelids", 5, 7), ("lip stretch/squeeze", 6, 0)],
+    );
 }
 
 #[test]
