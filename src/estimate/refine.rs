@@ -31,7 +31,7 @@ use crate::fap::tables::{fp, FeaturePointId};
 pub const TRACKED_POINTS: [FeaturePointId; 8] =
     [fp(4, 1), fp(4, 2), fp(4, 3), fp(4, 4), fp(4, 5), fp(4, 6), fp(8, 3), fp(8, 4)];
 
-/// The points found by [`search`] instead of Lucas-Kanade: the outer lip corners. A corner's
+/// The points found by a correlation search (`search`) instead of Lucas-Kanade: the outer lip corners. A corner's
 /// patch is mostly the lip line, an edge along the very direction in which a stretch or a
 /// squeeze moves it, so Lucas-Kanade measures only its motion across the line (on the mask
 /// sample a stretch of 15.8 px read 0: `docs/synthesis-eval.md`); the corner's tip is seen
@@ -101,8 +101,6 @@ pub struct Grey {
 }
 
 impl Grey {
-    const EMPTY: Grey = Grey { width: 0, height: 0, data: Vec::new() };
-
     /// Luma of an RGB picture (BT.601 weights).
     pub fn from_rgb(img: &RgbImage) -> Grey {
         let data =
@@ -271,6 +269,12 @@ fn track(
     Some((c, corr, edge))
 }
 
+/// [`correlation`] on the pyramids' full-size levels, -1 where the patch leaves a picture.
+fn full_size_correlation(a: &Pyramid, b: &Pyramid, p: Vec2, q: Vec2, linear: Mat2, radius: f32) -> f32 {
+    let (Some(a0), Some(b0)) = (a.0.first(), b.0.first()) else { return -1.0 };
+    correlation(a0, b0, to_level(p, 0), to_level(q, 0), linear, radius.round() as i32).unwrap_or(-1.0)
+}
+
 /// Zero-mean normalised correlation of the patch at `p` in `a` and its warp at `q` in `b`.
 fn correlation(a: &Grey, b: &Grey, p: Vec2, q: Vec2, linear: Mat2, r: i32) -> Option<f32> {
     let (mut xs, mut ys) = (Vec::new(), Vec::new());
@@ -385,15 +389,7 @@ pub fn refine_points(
             let reach = Vec2::new(1.0, 0.5) * (mouth * opts.corner_search_over_mouth);
             match search(neutral_pyramid, current_pyramid, p, forward, radius, reach) {
                 Some((q, corr)) if corr >= opts.min_correlation => {
-                    let at_start = correlation(
-                        neutral_pyramid.0.first().unwrap_or(&Grey::EMPTY),
-                        current_pyramid.0.first().unwrap_or(&Grey::EMPTY),
-                        to_level(p, 0),
-                        to_level(start, 0),
-                        linear,
-                        radius.round() as i32,
-                    )
-                    .unwrap_or(-1.0);
+                    let at_start = full_size_correlation(neutral_pyramid, current_pyramid, p, start, linear, radius);
                     if q.distance(start) > 0.5 && corr - at_start < opts.min_correlation_gain {
                         report.kept.push((
                             id,
@@ -423,15 +419,7 @@ pub fn refine_points(
         // must be clearly better than at the landmark's (smooth shading matches about as well
         // anywhere, and is no evidence of motion).
         if q.distance(start) > 0.5 {
-            let at_start = correlation(
-                neutral_pyramid.0.first().unwrap_or(&Grey::EMPTY),
-                current_pyramid.0.first().unwrap_or(&Grey::EMPTY),
-                to_level(p, 0),
-                to_level(start, 0),
-                linear,
-                radius.round() as i32,
-            )
-            .unwrap_or(-1.0);
+            let at_start = full_size_correlation(neutral_pyramid, current_pyramid, p, start, linear, radius);
             if corr - at_start < opts.min_correlation_gain {
                 report.kept.push((id, format!("correlation {corr:.2} not clearly above the landmark's {at_start:.2}")));
                 continue;
