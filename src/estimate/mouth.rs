@@ -3,8 +3,9 @@
 //!
 //! A lip corner's patch is mostly the lip line, an edge along the very direction in which a
 //! stretch or a squeeze moves the corner, and the corner's look changes as the lips thin or
-//! bunch; neither Lucas-Kanade nor a patch search follows it (on the mask sample a stretch of
-//! 15.8 px per corner read 3 px: `docs/synthesis-eval.md`). The end of the lip line is seen
+//! bunch; neither Lucas-Kanade nor a patch search follows it well (with Lucas-Kanade corners
+//! the mask's lip stretch / squeeze read a median gain of 0.21: `docs/synthesis-eval.md`).
+//! The end of the lip line is seen
 //! directly: along the mouth axis, the darkness of each cross-section (the skin at its ends
 //! minus its darkest sample) stays high up to the corner and falls to the skin's level beyond.
 //! Measured on the neutral picture and on the current one with the same centre and axis

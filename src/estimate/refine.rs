@@ -31,11 +31,12 @@ use crate::fap::tables::{fp, FeaturePointId};
 pub const TRACKED_POINTS: [FeaturePointId; 8] =
     [fp(4, 1), fp(4, 2), fp(4, 3), fp(4, 4), fp(4, 5), fp(4, 6), fp(8, 3), fp(8, 4)];
 
-/// The points found by a correlation search (`search`) instead of Lucas-Kanade: the outer lip corners. A corner's
-/// patch is mostly the lip line, an edge along the very direction in which a stretch or a
-/// squeeze moves it, so Lucas-Kanade measures only its motion across the line (on the mask
-/// sample a stretch of 15.8 px read 0: `docs/synthesis-eval.md`); the corner's tip is seen
-/// only by comparing whole patches over the range a corner can move.
+/// The points found by a correlation search (`search`) instead of Lucas-Kanade: the outer lip
+/// corners. A corner's patch is mostly the lip line, an edge along the very direction in which
+/// a stretch or a squeeze moves it, so Lucas-Kanade measures mostly its motion across the line
+/// (with Lucas-Kanade corners the mask's lip stretch / squeeze read a median gain of 0.21:
+/// `docs/synthesis-eval.md`); the corner's tip is seen only by comparing whole patches over
+/// the range a corner can move.
 pub const SEARCHED_POINTS: [FeaturePointId; 2] = [fp(8, 3), fp(8, 4)];
 
 /// Settings of [`refine_points`].
