@@ -278,24 +278,52 @@ fn full_size_correlation(a: &Pyramid, b: &Pyramid, p: Vec2, q: Vec2, linear: Mat
 
 /// Zero-mean normalised correlation of the patch at `p` in `a` and its warp at `q` in `b`.
 fn correlation(a: &Grey, b: &Grey, p: Vec2, q: Vec2, linear: Mat2, r: i32) -> Option<f32> {
-    let (mut xs, mut ys) = (Vec::new(), Vec::new());
-    for dy in -r..=r {
-        for dx in -r..=r {
-            let o = Vec2::new(dx as f32, dy as f32);
-            xs.push(a.sample(p + o)?);
-            ys.push(b.sample(q + linear * o)?);
+    Patch::new(a, p, r)?.correlate(b, q, linear, &mut Vec::new())
+}
+
+/// The fixed side of [`correlation`], sampled once for the many positions a search tries: the
+/// patch's samples less their mean, and their sum of squares.
+struct Patch {
+    r: i32,
+    centred: Vec<f32>,
+    sxx: f32,
+}
+
+impl Patch {
+    /// The patch of radius `r` at `p` in `a` (None where it leaves the picture).
+    fn new(a: &Grey, p: Vec2, r: i32) -> Option<Patch> {
+        let mut xs = Vec::new();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                xs.push(a.sample(p + Vec2::new(dx as f32, dy as f32))?);
+            }
         }
+        let mx = xs.iter().sum::<f32>() / xs.len() as f32;
+        let mut sxx = 0.0;
+        for x in &mut xs {
+            *x -= mx;
+            sxx += *x * *x;
+        }
+        Some(Patch { r, centred: xs, sxx })
     }
-    let n = xs.len() as f32;
-    let (mx, my) = (xs.iter().sum::<f32>() / n, ys.iter().sum::<f32>() / n);
-    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for (x, y) in xs.iter().zip(&ys) {
-        sxy += (x - mx) * (y - my);
-        sxx += (x - mx) * (x - mx);
-        syy += (y - my) * (y - my);
+
+    /// Its correlation with its warp by `linear` at `q` in `b` (`ys`: scratch).
+    fn correlate(&self, b: &Grey, q: Vec2, linear: Mat2, ys: &mut Vec<f32>) -> Option<f32> {
+        ys.clear();
+        for dy in -self.r..=self.r {
+            for dx in -self.r..=self.r {
+                ys.push(b.sample(q + linear * Vec2::new(dx as f32, dy as f32))?);
+            }
+        }
+        let my = ys.iter().sum::<f32>() / ys.len() as f32;
+        let (mut sxy, mut syy) = (0.0, 0.0);
+        for (x, y) in self.centred.iter().zip(ys.iter()) {
+            sxy += x * (y - my);
+            syy += (y - my) * (y - my);
+        }
+        let d = (self.sxx * syy).sqrt();
+        (d > 1e-3).then(|| sxy / d)
     }
-    let d = (sxx * syy).sqrt();
-    (d > 1e-3).then(|| sxy / d)
 }
 
 /// Find the neutral patch of `from` around `p` (level-0 coordinates) in `to` by exhaustive
@@ -307,20 +335,25 @@ fn correlation(a: &Grey, b: &Grey, p: Vec2, q: Vec2, linear: Mat2, r: i32) -> Op
 fn search(from: &Pyramid, to: &Pyramid, p: Vec2, forward: Affine2, radius: f32, reach: Vec2) -> Option<(Vec2, f32)> {
     let linear = forward.matrix2;
     let home = forward.transform_point2(p);
-    let at = |level: usize, o: Vec2, r: i32| -> Option<f32> {
-        let (f, t) = (from.0.get(level)?, to.0.get(level)?);
-        correlation(f, t, to_level(p, level), to_level(home + linear * o, level), linear, r)
-    };
     // Coarse: the half-size level when there is one.
     let coarse = usize::from(from.levels().min(to.levels()) > 1);
     let step = (1u32 << coarse) as f32;
     let r_coarse = ((radius / step).round() as i32).max(3);
+    let r = (radius.round() as i32).max(3);
+    // The neutral patch of each level, sampled once.
+    let patch = |level: usize, r: i32| from.0.get(level).and_then(|f| Patch::new(f, to_level(p, level), r));
+    let (coarse_patch, fine_patch) = (patch(coarse, r_coarse), patch(0, r));
+    let mut ys = Vec::new();
+    let mut at = |level: usize, o: Vec2| -> Option<f32> {
+        let patch = if level == 0 { fine_patch.as_ref() } else { coarse_patch.as_ref() }?;
+        patch.correlate(to.0.get(level)?, to_level(home + linear * o, level), linear, &mut ys)
+    };
     let (nx, ny) = ((reach.x / step).ceil() as i32, (reach.y / step).ceil() as i32);
     let mut best: Option<(Vec2, f32)> = None;
     for j in -ny..=ny {
         for i in -nx..=nx {
             let o = Vec2::new(i as f32, j as f32) * step;
-            if let Some(c) = at(coarse, o, r_coarse) {
+            if let Some(c) = at(coarse, o) {
                 if best.is_none_or(|(_, b)| c > b) {
                     best = Some((o, c));
                 }
@@ -329,13 +362,12 @@ fn search(from: &Pyramid, to: &Pyramid, p: Vec2, forward: Affine2, radius: f32, 
     }
     let (mut o, _) = best?;
     // Fine: 1 px steps on the picture around the coarse peak.
-    let r = (radius.round() as i32).max(3);
     let mut fine: Option<(Vec2, f32)> = None;
     let span = step as i32;
     for j in -span..=span {
         for i in -span..=span {
             let q = o + Vec2::new(i as f32, j as f32);
-            if let Some(c) = at(0, q, r) {
+            if let Some(c) = at(0, q) {
                 if fine.is_none_or(|(_, b)| c > b) {
                     fine = Some((q, c));
                 }
@@ -347,7 +379,7 @@ fn search(from: &Pyramid, to: &Pyramid, p: Vec2, forward: Affine2, radius: f32, 
     // Sub-pixel: a parabola through the peak and its neighbours, per axis.
     let mut sub = o;
     for axis in [Vec2::X, Vec2::Y] {
-        if let (Some(a), Some(b)) = (at(0, o - axis, r), at(0, o + axis, r)) {
+        if let (Some(a), Some(b)) = (at(0, o - axis), at(0, o + axis)) {
             let d = a - 2.0 * c + b;
             if d < -1e-6 {
                 sub += axis * (0.5 * (a - b) / d).clamp(-0.5, 0.5);
