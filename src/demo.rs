@@ -27,10 +27,9 @@ use crate::face::Avatar;
 use crate::fap::file::write_fap_file;
 use crate::fap::ops::{blend, BlendMissing};
 use crate::fap::{FapFrame, FapSequence};
-use crate::render::camera::Framing;
 use crate::render::output::OutputKind;
 use crate::render::play::{play, PlayOptions, Progress};
-use crate::render::play_body::{body_frames, play_body, skinned_poses, BodyStream};
+use crate::render::play_body::{body_frames, play_body, BodyStream};
 
 /// Where the demo reads its inputs and writes its outputs.
 #[derive(Clone, Debug)]
@@ -265,13 +264,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     play_opts.render.width = opts.width;
     play_opts.render.height = opts.height;
     let no_baps = BapSequence::new(decoded_seq.name.clone(), decoded_seq.frame_rate);
-    let stream = BodyStream {
-        body: &body,
-        faps: Some(&decoded_seq),
-        baps: &no_baps,
-        conventions: Conventions::default(),
-        framing: Framing::Face,
-    };
+    let stream = BodyStream::face_only(&body, &decoded_seq, &no_baps, Conventions::default());
     play_body(&avatar, &stream, &OutputKind::from_path(&out("expression.gif"))?, &play_opts, progress)?;
     let mut peak = play_opts.clone();
     peak.png_frame = opts.ramp_frames as usize;
@@ -304,7 +297,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     let glb =
         skinned_glb_bytes(&avatar, &body, &frames.skin, &neutral_pose, &frames.faces, &frames.skeletons, &gltf_opts)?;
     crate::io::write_atomic(&out("expression.glb"), &glb)?;
-    let poses = skinned_poses(&avatar, &stream, None, Interpolation::Linear, &mut |_, _| {})?;
+    let poses = frames.skinned_poses();
     write_vrml_animation(&out("expression.wrl"), &avatar, &neutral_pose, &poses, &VrmlAnimOptions::default())?;
     report.steps.push(step(
         "export glTF 2.0 (skin, skeleton and face morph targets) and VRML97 (CoordinateInterpolator)",

@@ -229,21 +229,21 @@ fn face_stream_on_a_body_turns_the_head_on_the_neck_in_the_vrml_export() {
     let (avatar, body) = human();
     let seq = head_roll(5);
     let baps = BapSequence::new("none", 25.0);
-    let stream = fba::render::play_body::BodyStream {
-        body,
-        faps: Some(&seq),
-        baps: &baps,
-        conventions: Default::default(),
-        framing: fba::render::camera::Framing::Face,
-    };
-    let poses = fba::render::play_body::skinned_poses(
-        avatar,
-        &stream,
-        None,
-        fba::animate::Interpolation::Linear,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let stream = fba::render::play_body::BodyStream::face_only(body, &seq, &baps, Default::default());
+    let frames =
+        fba::render::play_body::body_frames(avatar, &stream, None, fba::animate::Interpolation::Linear, &mut |_, _| {})
+            .unwrap();
+    let poses = frames.skinned_poses();
+    // The skinned poses are what the player draws: the body engine's own output, frame by frame.
+    let mut engine =
+        fba::animate::BodyEngine::new(avatar, body.clone(), Default::default(), fba::animate::Options::default())
+            .unwrap();
+    let clock = fba::render::play_body::BodyClock::new(&engine, &stream, None).unwrap();
+    let mut values = Vec::new();
+    for (t, timed) in clock.times().into_iter().zip(&poses) {
+        let drawn = clock.pose(&mut engine, t, fba::animate::Interpolation::Linear, &mut values);
+        assert_eq!(drawn, &timed.pose, "t = {t}");
+    }
     assert_eq!(poses.len(), 5);
     let (first, last) = (&poses[0].pose, &poses[4].pose);
     let ys = first.meshes.iter().flat_map(|m| m.positions.iter().map(|p| p.y));

@@ -45,8 +45,7 @@ pub struct BodyEngine {
     /// skullbase, when the face engine handed it the head FAPs' Transform.
     head: Option<JointId>,
     /// Per joint: its skinning matrix of this frame, and whether it is not the identity.
-    affine: Vec<Affine3A>,
-    moved: Vec<bool>,
+    scratch: SkinScratch,
     pose: Pose,
 }
 
@@ -65,8 +64,7 @@ impl BodyEngine {
             skin,
             skeleton: SkeletonPose::default(),
             head: joint.filter(|_| !handed.is_empty()),
-            affine: Vec::new(),
-            moved: Vec::new(),
+            scratch: SkinScratch::default(),
             pose: Pose::default(),
         })
     }
@@ -120,11 +118,7 @@ impl BodyEngine {
     pub fn update(&mut self, fap: &FapState, baps: &[i32]) -> &Pose {
         self.face.update(fap);
         self.pose_skeleton(baps);
-        self.moved.clear();
-        self.moved.extend(self.skeleton.world.iter().map(|m| !m.abs_diff_eq(Mat4::IDENTITY, 1e-7)));
-        self.affine.clear();
-        self.affine.extend(self.skeleton.world.iter().map(|m| Affine3A::from_mat4(*m)));
-        self.skin.apply(self.face.last_pose(), &self.affine, Motion { moved: &self.moved }, &mut self.pose);
+        skin_pose(&self.skin, self.face.last_pose(), &self.skeleton, &mut self.scratch, &mut self.pose);
         &self.pose
     }
 
@@ -141,11 +135,37 @@ impl BodyEngine {
                 .sum::<usize>();
         self.skin.held_bytes()
             + pose
-            + self.affine.capacity() * size_of::<Affine3A>()
-            + self.moved.capacity()
+            + self.scratch.held_bytes()
             + self.skeleton.rotations.capacity() * size_of::<glam::Quat>()
             + self.skeleton.world.capacity() * size_of::<Mat4>()
     }
+}
+
+/// Buffers reused by [`skin_pose`] from call to call.
+#[derive(Clone, Debug, Default)]
+pub struct SkinScratch {
+    affine: Vec<Affine3A>,
+    moved: Vec<bool>,
+}
+
+impl SkinScratch {
+    /// Bytes the buffers hold.
+    pub fn held_bytes(&self) -> usize {
+        self.affine.capacity() * std::mem::size_of::<Affine3A>() + self.moved.capacity()
+    }
+}
+
+/// Skin `face` (a pose of the face engine, before skinning) by `skeleton` into `out`: what
+/// [`BodyEngine::update`] does after posing, for callers that kept the two parts
+/// ([`BodyEngine::update_parts`]). Joints whose world matrix is the identity (to 1e-7) count
+/// as not moved.
+pub fn skin_pose(skin: &SkinBinding, face: &Pose, skeleton: &SkeletonPose, scratch: &mut SkinScratch, out: &mut Pose) {
+    let SkinScratch { affine, moved } = scratch;
+    moved.clear();
+    moved.extend(skeleton.world.iter().map(|m| !m.abs_diff_eq(Mat4::IDENTITY, 1e-7)));
+    affine.clear();
+    affine.extend(skeleton.world.iter().map(|m| Affine3A::from_mat4(*m)));
+    skin.apply(face, affine, Motion { moved }, out);
 }
 
 /// The Transforms to hand to skullbase: driven only by rotations of the head FAPs, and holding

@@ -30,7 +30,7 @@ pub mod skin;
 pub mod state;
 pub mod transform;
 
-pub use body::BodyEngine;
+pub use body::{skin_pose, BodyEngine, SkinScratch};
 pub use clock::{Interpolation, Timeline};
 pub use deform::{OutOfRange, SignConvention};
 pub use engine::{deform_avatar, Engine};

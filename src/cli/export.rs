@@ -12,7 +12,7 @@ use crate::export::vrml_anim::{write_vrml_animation, VrmlAnimOptions};
 use crate::export::ExportError;
 use crate::render::neutral_pose;
 use crate::render::play::timed_poses;
-use crate::render::play_body::{body_frames, skinned_poses, BodyStream};
+use crate::render::play_body::{body_frames, BodyStream};
 
 /// Arguments of `fba export`.
 #[derive(Debug, Args)]
@@ -113,14 +113,9 @@ pub fn run(args: &ExportArgs, limits: &super::limits::InputLimits) -> Result<(),
     let frames = match &body {
         Some(body) => {
             let baps = crate::bap::BapSequence::new(seq.name.clone(), seq.frame_rate);
-            let stream = BodyStream {
-                body,
-                faps: Some(&seq),
-                baps: &baps,
-                conventions: args.body.conventions(),
-                framing: crate::render::camera::Framing::Face,
-            };
-            skinned_poses(&avatar, &stream, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?
+            let stream = BodyStream::face_only(body, &seq, &baps, args.body.conventions());
+            body_frames(&avatar, &stream, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?
+                .skinned_poses()
         }
         None => timed_poses(&avatar, &seq, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?,
     };

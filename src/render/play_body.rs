@@ -6,7 +6,7 @@ use image::RgbImage;
 use super::camera::{Camera, Framing};
 use super::output::{open_sink, OutputKind};
 use super::play::{keep_increasing, render_to_sink, renderer, PlayError, PlayOptions, PlaySummary, Progress};
-use crate::animate::{BodyEngine, FapState, Interpolation, Options, Timeline};
+use crate::animate::{skin_pose, BodyEngine, FapState, Interpolation, Options, SkinScratch, Timeline};
 use crate::bap::{BapFrame, BapSequence};
 use crate::body::{BapTrack, Body, Conventions};
 use crate::face::{Avatar, Pose, TimedPose};
@@ -28,6 +28,20 @@ pub struct BodyStream<'a> {
     pub conventions: Conventions,
     /// What the camera frames.
     pub framing: Framing,
+}
+
+impl<'a> BodyStream<'a> {
+    /// A face stream played on a body, framed on the face: `no_baps` is an empty BAP
+    /// sequence the caller owns (at the FAP rate), so that the head FAPs turn the head on the
+    /// neck through the body engine.
+    pub fn face_only(
+        body: &'a Body,
+        faps: &'a FapSequence,
+        no_baps: &'a BapSequence,
+        conventions: Conventions,
+    ) -> BodyStream<'a> {
+        BodyStream { body, faps: Some(faps), baps: no_baps, conventions, framing: Framing::Face }
+    }
 }
 
 /// Face and body timelines sampled together.
@@ -221,27 +235,23 @@ pub fn body_frames(
     Ok(BodyFrames { faces, skeletons, skin: engine.skin().clone() })
 }
 
-/// The skinned poses of `stream` (what [`play_body`] draws), one per output frame: for
-/// exporters that bake vertex positions (the VRML CoordinateInterpolator export), so that a
-/// face stream's head FAPs turn the head on the neck there too.
-pub fn skinned_poses(
-    avatar: &Avatar,
-    stream: &BodyStream<'_>,
-    fps: Option<f64>,
-    interpolation: Interpolation,
-    progress: Progress<'_>,
-) -> Result<Vec<TimedPose>, PlayError> {
-    let mut engine = engine(avatar, stream)?;
-    let clock = BodyClock::new(&engine, stream, fps)?;
-    let times = clock.times();
-    let total = times.len();
-    let mut out = Vec::with_capacity(total);
-    let mut baps = Vec::new();
-    for (i, &t) in times.iter().enumerate() {
-        let pose = clock.pose(&mut engine, t, interpolation, &mut baps).clone();
-        out.push(TimedPose { time: t as f32, pose });
-        progress(i + 1, total);
+impl BodyFrames {
+    /// The skinned poses (what [`play_body`] draws), one per frame: for exporters that bake
+    /// vertex positions (the VRML CoordinateInterpolator export), so that a face stream's
+    /// head FAPs turn the head on the neck there too.
+    pub fn skinned_poses(&self) -> Vec<TimedPose> {
+        let mut scratch = SkinScratch::default();
+        let mut out: Vec<TimedPose> = self
+            .faces
+            .iter()
+            .zip(&self.skeletons)
+            .map(|(face, skeleton)| {
+                let mut pose = Pose::default();
+                skin_pose(&self.skin, &face.pose, skeleton, &mut scratch, &mut pose);
+                TimedPose { time: face.time, pose }
+            })
+            .collect();
+        keep_increasing(&mut out);
+        out
     }
-    keep_increasing(&mut out);
-    Ok(out)
 }
