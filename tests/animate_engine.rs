@@ -119,6 +119,14 @@ fn incremental_engine_matches_fresh_engines() {
     frames.insert(2, sparse.clone());
     frames.insert(4, FapFrame::new(11));
     frames.push(sparse);
+    // Two more without head motion: the face's world matrix stays the identity, so only the
+    // moved vertices are copied out (no transform).
+    for (n, v) in [(12, -150), (13, 320)] {
+        let mut f = FapFrame::new(n);
+        f.set(3, v);
+        f.set(19, v / 2);
+        frames.push(f);
+    }
     for (k, f) in frames.iter().enumerate() {
         let inc = engine.pose(f);
         let fresh = av.pose(f).unwrap();

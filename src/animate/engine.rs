@@ -552,7 +552,15 @@ impl Engine {
             };
             match *last {
                 Some((w, nm)) if w == m && out.positions.len() == g.pos.len() => {
-                    for &v in g.dirty.get(..g.dirty_len).unwrap_or(&[]) {
+                    let dirty = g.dirty.get(..g.dirty_len).unwrap_or(&[]);
+                    if m == Mat4::IDENTITY {
+                        // A mesh in its parent's frame (the usual case): the product by the
+                        // identity is the vector itself (up to the sign of a zero).
+                        copy_at(dirty, &g.pos, &mut out.positions);
+                        copy_at(&g.changed, normal_src, &mut out.normals);
+                        continue;
+                    }
+                    for &v in dirty {
                         if let (Some(o), Some(&p)) = (out.positions.get_mut(v as usize), g.pos.get(v as usize)) {
                             *o = m.transform_point3a(p).into();
                         }
@@ -863,6 +871,16 @@ impl NormalXf {
             r.try_normalize().unwrap_or(Vec3A::Z).into()
         } else {
             r.into()
+        }
+    }
+}
+
+/// `out[v] = src[v]` for each listed vertex `v` (indices past either slice are skipped).
+#[inline]
+fn copy_at(vertices: &[u32], src: &[Vec3A], out: &mut [Vec3]) {
+    for &v in vertices {
+        if let (Some(o), Some(&p)) = (out.get_mut(v as usize), src.get(v as usize)) {
+            *o = p.into();
         }
     }
 }
