@@ -17,6 +17,7 @@
 //! form of located points (written by the tool, accepted back with `--points`).
 
 pub mod canonical;
+pub mod chin;
 pub mod detect;
 pub mod eval;
 pub mod faps;

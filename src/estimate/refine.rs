@@ -19,6 +19,9 @@
 use glam::{Affine2, Mat2, Vec2};
 use image::RgbImage;
 
+use super::canonical::RIGID_POINTS;
+use super::chin::{contour_shift, ChinOptions};
+use super::geometry::fit_similarity;
 use super::mouth::{extent, MouthOptions};
 use super::points::FeaturePoints;
 use crate::fap::tables::{fp, FeaturePointId};
@@ -66,6 +69,18 @@ pub struct RefineOptions {
     /// Move the lip corners along the mouth by the change of the lip line's extent
     /// ([`super::mouth`]); None: leave that to the patch.
     pub mouth_extent: Option<MouthOptions>,
+    /// Move the chin (2.1) along the face's vertical by the motion of its lower contour
+    /// ([`super::chin`]); None (the default): the landmark's chin. Off by default: it brings
+    /// the jaw within range on the mask and raises the human's from 0.39 to 0.52, but adds
+    /// spurious FAPs in the held-out set's pitched cases (`docs/synthesis-eval.md`).
+    pub chin: Option<ChinOptions>,
+    /// Measure the chin's contour through a map fitted to the registration's rigid points
+    /// tracked by patch (the landmarks of the eye corners and the nose move when the jaw
+    /// opens); false: through the registration of the located points.
+    pub chin_tracked_registration: bool,
+    /// Smallest correlation of a tracked rigid point for that map: a lid that closes over an
+    /// eye corner's patch (0.74-0.90 in the mask's blinks) pulls the corner down.
+    pub rigid_min_correlation: f32,
 }
 
 impl Default for RefineOptions {
@@ -80,6 +95,9 @@ impl Default for RefineOptions {
             min_eigen_ratio: 0.15,
             corner_search_over_mouth: 0.3,
             mouth_extent: Some(MouthOptions::default()),
+            chin: None,
+            chin_tracked_registration: true,
+            rigid_min_correlation: 0.95,
         }
     }
 }
@@ -485,7 +503,79 @@ pub fn refine_points(
     if let Some(m) = &opts.mouth_extent {
         along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
     }
+    if let Some(c) = &opts.chin {
+        let through = if opts.chin_tracked_registration {
+            tracked_forward(neutral_pyramid, neutral, current_pyramid, current, linear, radius, opts).unwrap_or(forward)
+        } else {
+            forward
+        };
+        chin(neutral_pyramid, neutral, current_pyramid, forward, through, mouth, c, &mut out, &mut report);
+    }
     (out, report)
+}
+
+/// The map from the neutral picture onto the current one fitted to the registration's rigid
+/// points ([`RIGID_POINTS`]) tracked by patch from their landmarks, those whose match is good
+/// and constrains both directions. None with fewer than three.
+fn tracked_forward(
+    neutral_pyramid: &Pyramid,
+    neutral: &FeaturePoints,
+    current_pyramid: &Pyramid,
+    current: &FeaturePoints,
+    linear: Mat2,
+    radius: f32,
+    opts: &RefineOptions,
+) -> Option<Affine2> {
+    let (mut src, mut dst) = (Vec::new(), Vec::new());
+    for id in RIGID_POINTS {
+        let (Some(p), Some(start)) = (neutral.get(id), current.get(id)) else { continue };
+        let Some((q, corr, None)) = track(neutral_pyramid, current_pyramid, p, start, linear, radius, opts) else {
+            continue;
+        };
+        if corr >= opts.rigid_min_correlation {
+            src.push(p);
+            dst.push(q);
+        }
+    }
+    if src.len() < 3 {
+        return None;
+    }
+    fit_similarity(&src, &dst)
+}
+
+/// Move the chin of `out` along the face's vertical to where its lower contour moved
+/// ([`super::chin::contour_shift`], measured through `through`), keeping its registered
+/// position across. `forward` is the registration's own map (neutral onto current), through
+/// which the FAPs will read the chin: the chin is placed so that it reads the contour's motion.
+#[allow(clippy::too_many_arguments)]
+fn chin(
+    neutral_pyramid: &Pyramid,
+    neutral: &FeaturePoints,
+    current_pyramid: &Pyramid,
+    forward: Affine2,
+    through: Affine2,
+    mouth: f32,
+    opts: &ChinOptions,
+    out: &mut FeaturePoints,
+    report: &mut RefineReport,
+) {
+    let id = fp(2, 1);
+    let (Some(p), Some(q)) = (neutral.get(id), out.get(id)) else { return };
+    let (Some(l), Some(r)) = (neutral.get(fp(3, 7)), neutral.get(fp(3, 8))) else { return };
+    let (Some(gn), Some(gc)) = (neutral_pyramid.0.first(), current_pyramid.0.first()) else { return };
+    let Some(eyes) = (l - r).try_normalize() else { return };
+    // Down the face: the eye line turned a quarter (+y down in the picture).
+    let down = eyes.perp();
+    let down = if down.y < 0.0 { -down } else { down };
+    let Some((shift, _)) = contour_shift(gn, gc, p, down, mouth, through, opts) else {
+        report.kept.push((id, "chin contour not seen or not matched".into()));
+        return;
+    };
+    let registered = forward.inverse().transform_point2(q);
+    let across = (registered - p).dot(down.perp());
+    let target = p + down * shift + down.perp() * across;
+    out.set(id, forward.transform_point2(target));
+    report.tracked.push(id);
 }
 
 /// Smallest motion along the mouth (pixels) of a lip corner, as located or tracked, whose
@@ -632,6 +722,45 @@ mod tests {
             let (lx, _, _) = run(start);
             assert!((lx - 170.0).abs() < 1.0, "{start} -> {lx}");
         }
+    }
+
+    /// A lit chin above a darker neck, its contour at `edge` px.
+    fn chin_picture(edge: f32) -> RgbImage {
+        RgbImage::from_fn(200, 200, |_, y| {
+            let y = y as f32;
+            let v = if y < edge { 200.0 - 0.5 * (edge - y).min(40.0) } else { 120.0 + 0.3 * (y - edge).min(30.0) };
+            image::Rgb([v as u8; 3])
+        })
+    }
+
+    #[test]
+    fn the_chin_follows_its_contour() {
+        let (a, b) = (Pyramid::new(&chin_picture(110.0), 3), Pyramid::new(&chin_picture(117.5), 3));
+        let chin = fp(2, 1);
+        let neutral = points(&[
+            (fp(3, 7), Vec2::new(140.0, 30.0)),
+            (fp(3, 8), Vec2::new(60.0, 30.0)),
+            (fp(3, 11), Vec2::new(115.0, 30.0)),
+            (fp(3, 12), Vec2::new(85.0, 30.0)),
+            (fp(8, 3), Vec2::new(140.0, 70.0)),
+            (fp(8, 4), Vec2::new(60.0, 70.0)),
+            (chin, Vec2::new(100.0, 100.0)),
+        ]);
+        // The landmark model saw 2 of the contour's 7.5 px.
+        let mut current = neutral.clone();
+        current.set(chin, Vec2::new(100.5, 102.0));
+        let opts = RefineOptions {
+            chin: Some(ChinOptions::default()),
+            chin_tracked_registration: false,
+            mouth_extent: None,
+            ..RefineOptions::default()
+        };
+        let (out, report) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &opts);
+        let got = out.get(chin).unwrap();
+        assert!((got.y - 107.5).abs() < 0.6 && (got.x - 100.5).abs() < 0.01, "{got} {report:?}");
+        // Without the option the landmark stays.
+        let (out, _) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions::default());
+        assert_eq!(out.get(chin), Some(Vec2::new(100.5, 102.0)));
     }
 
     #[test]
