@@ -49,11 +49,20 @@ fn builtin_set_keeps_its_floor() {
     assert_eq!(r.summary().driven, 55);
     // Before issue 18's fixes: 16 within, 68 spurious (gaze 48, eyelids 0 of 8 within); the lip
     // corners by correlation search (22 Dec 2026): 18 -> 22 within, stretch / squeeze 0 -> 4.
+    // The chin by its lower contour (`estimate::chin`): 22 -> 25 within, 27 -> 24 spurious, the
+    // jaw 0 -> 2 of 2 within.
     check(
         &r,
-        22,
-        27,
-        &[("gaze", 4, 0), ("eyelids", 4, 9), ("head", 5, 5), ("lip corner raise", 5, 2), ("lip stretch/squeeze", 4, 0)],
+        25,
+        24,
+        &[
+            ("gaze", 4, 0),
+            ("eyelids", 4, 9),
+            ("head", 5, 5),
+            ("lip corner raise", 5, 2),
+            ("lip stretch/squeeze", 4, 0),
+            ("jaw", 2, 3),
+        ],
     );
 }
 
@@ -75,11 +84,15 @@ fn human_builtin_set_keeps_its_floor() {
     let r = run_on(HUMAN, &set::builtin(), &EvalOptions::default());
     // 22 Dec 2026: the arms lowered to the standard's posture (the shoulders in the picture
     // differ), the tables' cross-talk taken out (`rig::human::crosstalk`) and the lip corners
-    // found by correlation search: 29 -> 32 within, 36 -> 17 spurious.
+    // found by correlation search: 29 -> 32 within, 36 -> 17 spurious. The chin by its lower
+    // contour (`estimate::chin`): open_jaw 0.39 -> 0.52 and 17 -> 18 spurious, the one more being
+    // smile_brows' raise_b_lip_rm_o at 123 (dead band 120): the landmarks' lower lip reads 3 px
+    // up there, and the chin, now read 0.09 px down instead of 4.4 px up (oracle 0.02), adds
+    // its 3 units to the lip measured relative to it.
     check(
         &r,
         32,
-        17,
+        18,
         &[("brows raise", 9, 0), ("brows squeeze", 2, 0), ("eyelids", 5, 7), ("lip stretch/squeeze", 6, 0)],
     );
 }

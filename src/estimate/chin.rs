@@ -36,6 +36,11 @@ pub struct ChinOptions {
     /// Smallest luma fall per pixel (0..255) across the neutral contour: a chin without a
     /// visible contour gets no measurement.
     pub min_fall: f32,
+    /// Largest nod (the tracked nose points against the tracked eye corners, along the face's
+    /// vertical, after the fitted map; fraction of the neutral inner-eye-corner distance) at
+    /// which the contour is used: a head that pitches moves the chin against the face
+    /// (`super::refine`).
+    pub max_nod: f32,
 }
 
 impl Default for ChinOptions {
@@ -49,6 +54,7 @@ impl Default for ChinOptions {
             down: 0.3,
             min_correlation: 0.9,
             min_fall: 2.0,
+            max_nod: 0.018,
         }
     }
 }

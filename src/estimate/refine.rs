@@ -70,9 +70,8 @@ pub struct RefineOptions {
     /// ([`super::mouth`]); None: leave that to the patch.
     pub mouth_extent: Option<MouthOptions>,
     /// Move the chin (2.1) along the face's vertical by the motion of its lower contour
-    /// ([`super::chin`]); None (the default): the landmark's chin. Off by default: it brings
-    /// the jaw within range on the mask and raises the human's from 0.39 to 0.52, but adds
-    /// spurious FAPs in the held-out set's pitched cases (`docs/synthesis-eval.md`).
+    /// ([`super::chin`]), unless the head nods ([`ChinOptions::max_nod`]); None: the
+    /// landmark's chin.
     pub chin: Option<ChinOptions>,
     /// Measure the chin's contour through a map fitted to the registration's rigid points
     /// tracked by patch (the landmarks of the eye corners and the nose move when the jaw
@@ -95,7 +94,7 @@ impl Default for RefineOptions {
             min_eigen_ratio: 0.15,
             corner_search_over_mouth: 0.3,
             mouth_extent: Some(MouthOptions::default()),
-            chin: None,
+            chin: Some(ChinOptions::default()),
             chin_tracked_registration: true,
             rigid_min_correlation: 0.95,
         }
@@ -504,19 +503,31 @@ pub fn refine_points(
         along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
     }
     if let Some(c) = &opts.chin {
-        let through = if opts.chin_tracked_registration {
-            tracked_forward(neutral_pyramid, neutral, current_pyramid, current, linear, radius, opts).unwrap_or(forward)
-        } else {
-            forward
-        };
-        chin(neutral_pyramid, neutral, current_pyramid, forward, through, mouth, c, &mut out, &mut report);
+        chin(
+            neutral_pyramid,
+            neutral,
+            current_pyramid,
+            current,
+            forward,
+            linear,
+            radius,
+            c,
+            opts,
+            &mut out,
+            &mut report,
+        );
     }
     (out, report)
 }
 
 /// The map from the neutral picture onto the current one fitted to the registration's rigid
 /// points ([`RIGID_POINTS`]) tracked by patch from their landmarks, those whose match is good
-/// and constrains both directions. None with fewer than three.
+/// and constrains both directions (None with fewer than three), and the nod it leaves: how far
+/// (pixels, neutral frame, along `down`) the tracked nose points sit below the fitted map
+/// against the tracked eye corners (None without both). A head that pitches moves the nose,
+/// which stands out of the face, against the eyes, and the chin against both, which no 2D
+/// map removes.
+#[allow(clippy::too_many_arguments)]
 fn tracked_forward(
     neutral_pyramid: &Pyramid,
     neutral: &FeaturePoints,
@@ -524,9 +535,10 @@ fn tracked_forward(
     current: &FeaturePoints,
     linear: Mat2,
     radius: f32,
+    down: Vec2,
     opts: &RefineOptions,
-) -> Option<Affine2> {
-    let (mut src, mut dst) = (Vec::new(), Vec::new());
+) -> Option<(Affine2, Option<f32>)> {
+    let (mut src, mut dst, mut nose) = (Vec::new(), Vec::new(), Vec::new());
     for id in RIGID_POINTS {
         let (Some(p), Some(start)) = (neutral.get(id), current.get(id)) else { continue };
         let Some((q, corr, None)) = track(neutral_pyramid, current_pyramid, p, start, linear, radius, opts) else {
@@ -535,12 +547,24 @@ fn tracked_forward(
         if corr >= opts.rigid_min_correlation {
             src.push(p);
             dst.push(q);
+            nose.push(id.group == 9);
         }
     }
     if src.len() < 3 {
         return None;
     }
-    fit_similarity(&src, &dst)
+    let m = fit_similarity(&src, &dst)?;
+    let back = m.inverse();
+    let (mut sum, mut count) = ([0.0f32; 2], [0usize; 2]);
+    for ((a, b), is_nose) in src.iter().zip(&dst).zip(&nose) {
+        let k = usize::from(*is_nose);
+        if let (Some(s), Some(c)) = (sum.get_mut(k), count.get_mut(k)) {
+            *s += (back.transform_point2(*b) - *a).dot(down);
+            *c += 1;
+        }
+    }
+    let nod = (count[0] > 0 && count[1] > 0).then(|| sum[1] / count[1] as f32 - sum[0] / count[0] as f32);
+    Some((m, nod))
 }
 
 /// Move the chin of `out` along the face's vertical to where its lower contour moved
@@ -552,10 +576,12 @@ fn chin(
     neutral_pyramid: &Pyramid,
     neutral: &FeaturePoints,
     current_pyramid: &Pyramid,
+    current: &FeaturePoints,
     forward: Affine2,
-    through: Affine2,
-    mouth: f32,
+    linear: Mat2,
+    radius: f32,
     opts: &ChinOptions,
+    refine: &RefineOptions,
     out: &mut FeaturePoints,
     report: &mut RefineReport,
 ) {
@@ -567,6 +593,22 @@ fn chin(
     // Down the face: the eye line turned a quarter (+y down in the picture).
     let down = eyes.perp();
     let down = if down.y < 0.0 { -down } else { down };
+    let (Some(a), Some(b)) = (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) else { return };
+    let mouth = a.distance(b);
+    let mut through = forward;
+    if refine.chin_tracked_registration {
+        let tracked = tracked_forward(neutral_pyramid, neutral, current_pyramid, current, linear, radius, down, refine);
+        if let Some((m, nod)) = tracked {
+            let eyes = neutral.get(fp(3, 11)).zip(neutral.get(fp(3, 12))).map(|(a, b)| a.distance(b));
+            if let (Some(nod), Some(eyes)) = (nod, eyes) {
+                if nod.abs() > opts.max_nod * eyes {
+                    report.kept.push((id, format!("the head nods ({nod:.2} px): the chin moves against the face")));
+                    return;
+                }
+            }
+            through = m;
+        }
+    }
     let Some((shift, _)) = contour_shift(gn, gc, p, down, mouth, through, opts) else {
         report.kept.push((id, "chin contour not seen or not matched".into()));
         return;
@@ -759,7 +801,8 @@ mod tests {
         let got = out.get(chin).unwrap();
         assert!((got.y - 107.5).abs() < 0.6 && (got.x - 100.5).abs() < 0.01, "{got} {report:?}");
         // Without the option the landmark stays.
-        let (out, _) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions::default());
+        let off = RefineOptions { chin: None, ..opts };
+        let (out, _) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &off);
         assert_eq!(out.get(chin), Some(Vec2::new(100.5, 102.0)));
     }
 
