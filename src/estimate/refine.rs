@@ -30,7 +30,8 @@ use crate::fap::tables::{fp, FeaturePointId};
 /// the landmark model reads a fraction of the motion and the patch keeps its look. The mid-lip
 /// points and the chin are not: when the mouth opens, the dark of the mouth enters their
 /// patches, and tracking them was measured to lose more than it gains
-/// (`docs/synthesis-eval.md`).
+/// (`docs/synthesis-eval.md`); the chin follows its lower contour instead
+/// ([`RefineOptions::chin`]).
 pub const TRACKED_POINTS: [FeaturePointId; 8] =
     [fp(4, 1), fp(4, 2), fp(4, 3), fp(4, 4), fp(4, 5), fp(4, 6), fp(8, 3), fp(8, 4)];
 
