@@ -47,6 +47,157 @@ impl ModelPaths {
     }
 }
 
+/// The ONNX loader with `PRelu` as one pass ([`fast_prelu::PreluAxis`]) where its slope is
+/// a constant varying along one axis (per channel, as in every MediaPipe model). tract's own
+/// expansion is `0 > x ? slope * x : x` in three nodes (a product, a comparison into a
+/// boolean tensor, a select over it), the last two not vectorised: a third of Face Mesh's and
+/// of the iris model's time. The single pass computes the same expression, so the values are
+/// bit for bit tract's (unit test below). Other `PRelu`s keep tract's expansion.
+#[cfg(feature = "onnx")]
+fn onnx_fast_prelu() -> tract_onnx::Onnx {
+    let mut onnx = tract_onnx::onnx();
+    onnx.op_register
+        .insert("PRelu", |_, _| Ok((tract_onnx::tract_hir::ops::expandable::expand(fast_prelu::Prelu), vec![])));
+    onnx
+}
+
+#[cfg(feature = "onnx")]
+mod fast_prelu {
+    use tract_onnx::tract_core::ops::binary::TypedBinOp;
+    use tract_onnx::tract_core::ops::{logic, math};
+    use tract_onnx::tract_hir::internal::*;
+
+    /// The ONNX `PRelu` node, wired as [`PreluAxis`] where it can be.
+    #[derive(Debug, Clone, Hash, PartialEq, Eq)]
+    pub struct Prelu;
+
+    /// `x < 0 ? slope[c] * x : x`, `c` the index along `axis` (the slope's only axis longer
+    /// than 1; a single slope has `axis` 0 and one value).
+    #[derive(Debug, Clone)]
+    pub struct PreluAxis {
+        axis: usize,
+        slopes: Vec<f32>,
+    }
+
+    /// Equal when the axis and every slope's bits are (tract compares ops to merge nodes).
+    impl PartialEq for PreluAxis {
+        fn eq(&self, other: &Self) -> bool {
+            self.axis == other.axis
+                && self.slopes.len() == other.slopes.len()
+                && self.slopes.iter().zip(&other.slopes).all(|(a, b)| a.to_bits() == b.to_bits())
+        }
+    }
+
+    impl Eq for PreluAxis {}
+
+    impl PreluAxis {
+        /// The op for an f32 input of `rank` and a constant `slope` of the same rank, if the
+        /// slope varies along one axis at most.
+        fn new(rank: usize, slope: &Tensor) -> Option<PreluAxis> {
+            if slope.datum_type() != f32::datum_type() || slope.rank() != rank {
+                return None;
+            }
+            let long: Vec<usize> = (0..rank).filter(|&k| slope.shape().get(k).is_some_and(|&d| d != 1)).collect();
+            let axis = match long.as_slice() {
+                [] => 0,
+                [k] => *k,
+                _ => return None,
+            };
+            let slopes = slope.try_as_plain_ram().ok()?.as_slice::<f32>().ok()?.to_vec();
+            Some(PreluAxis { axis, slopes })
+        }
+    }
+
+    impl Op for PreluAxis {
+        fn name(&self) -> StaticName {
+            "PreluAxis".into()
+        }
+        op_as_typed_op!();
+    }
+
+    impl EvalOp for PreluAxis {
+        op_out_of_plan!();
+
+        fn eval(&self, _ctx: &EvalContext, inputs: TVec<TValue>) -> TractResult<TVec<TValue>> {
+            let x = args_1!(inputs);
+            let shape: TVec<usize> = x.shape().into();
+            let along = shape.get(self.axis).copied().unwrap_or(1);
+            let n = self.slopes.len();
+            ensure!(n == 1 || n == along, "PRelu: {n} slopes for an axis of {along}");
+            // Elements sharing one slope are contiguous runs of `inner` (the axes after `axis`).
+            let inner: usize = if n == 1 { shape.iter().product() } else { shape.iter().skip(self.axis + 1).product() };
+            let mut t = x.into_tensor();
+            {
+                let mut plain = t.try_as_plain_ram_mut()?;
+                let data = plain.as_slice_mut::<f32>()?;
+                for (run, &s) in data.chunks_mut(inner.max(1)).zip(self.slopes.iter().cycle()) {
+                    for v in run {
+                        *v = if *v < 0.0 { s * *v } else { *v };
+                    }
+                }
+            }
+            Ok(tvec!(t.into_tvalue()))
+        }
+    }
+
+    impl TypedOp for PreluAxis {
+        as_op!();
+
+        fn output_facts(&self, inputs: &[&TypedFact]) -> TractResult<TVec<TypedFact>> {
+            let x = inputs.first().context("PRelu: no input")?;
+            Ok(tvec!(x.datum_type.fact(x.shape.clone())))
+        }
+    }
+
+    impl Expansion for Prelu {
+        fn name(&self) -> StaticName {
+            "Prelu".into()
+        }
+
+        fn rules<'r, 'p: 'r, 's: 'r>(
+            &'s self,
+            s: &mut Solver<'r>,
+            inputs: &'p [TensorProxy],
+            outputs: &'p [TensorProxy],
+        ) -> InferenceResult {
+            check_input_arity(inputs, 2)?;
+            check_output_arity(outputs, 1)?;
+            s.equals(&inputs[0].datum_type, &outputs[0].datum_type)?;
+            s.equals(&inputs[0].shape, &outputs[0].shape)?;
+            Ok(())
+        }
+
+        fn wire(&self, name: &str, model: &mut TypedModel, inputs: &[OutletId]) -> TractResult<TVec<OutletId>> {
+            let (a, mut b) = match inputs {
+                [a, b] => (*a, *b),
+                _ => bail!("PRelu takes 2 inputs, got {}", inputs.len()),
+            };
+            let rank = model.outlet_fact(a)?.rank();
+            while model.outlet_fact(b)?.rank() < rank {
+                b = model.wire_node(
+                    format!("{name}.add-axis-{}", model.outlet_fact(b)?.rank()),
+                    AxisOp::Add(0),
+                    &[b],
+                )?[0];
+            }
+            let fast = match (&model.outlet_fact(a)?.datum_type, &model.outlet_fact(b)?.konst) {
+                (dt, Some(slope)) if *dt == f32::datum_type() => PreluAxis::new(rank, slope),
+                _ => None,
+            };
+            if let Some(op) = fast {
+                return model.wire_node(name, op, &[a]);
+            }
+            // tract's own expansion.
+            let zero =
+                tensor0(0.0).cast_to_dt(model.outlet_fact(a)?.datum_type)?.into_owned().broadcast_into_rank(rank)?;
+            let ab = model.wire_node(format!("{name}.mul"), math::mul(), &[a, b])?[0];
+            let zero = model.add_const(format!("{name}.zero"), zero)?;
+            let test = model.wire_node(format!("{name}.test"), TypedBinOp(logic::comp_gt(), None), &[zero, a])?;
+            model.wire_node(format!("{name}.iff"), logic::Iff, &[test[0], ab, a])
+        }
+    }
+}
+
 /// One loaded, optimised network with a single NHWC image input.
 #[derive(Clone)]
 pub struct Net {
@@ -87,8 +238,15 @@ impl Net {
             }
             None => builtin,
         };
+        Net::from_bytes(name, data, side, onnx_fast_prelu).map_err(err)
+    }
+
+    /// The network in `data` through `loader`, the input fixed to 1 x side x side x 3 (NHWC)
+    /// or, where the graph wants it, 1 x 3 x side x side.
+    #[cfg(feature = "onnx")]
+    fn from_bytes(name: &'static str, data: &[u8], side: usize, loader: fn() -> tract_onnx::Onnx) -> TractResult<Net> {
         let build = |shape: [usize; 4]| {
-            tract_onnx::onnx()
+            loader()
                 .model_for_read(&mut std::io::Cursor::new(data))
                 .and_then(|m| m.with_input_fact(0, f32::fact(shape).into()))
                 .and_then(|m| m.into_optimized())
@@ -99,7 +257,7 @@ impl Net {
             Ok(plan) => Ok(Net { name, plan, side, nchw: false }),
             Err(first) => match build([1, 3, side, side]) {
                 Ok(plan) => Ok(Net { name, plan, side, nchw: true }),
-                Err(_) => Err(err(first)),
+                Err(_) => Err(first),
             },
         }
     }
@@ -142,5 +300,43 @@ impl Net {
         out.iter()
             .map(|v| v.try_as_plain_ram().and_then(|p| p.as_slice::<f32>().map(|s| s.to_vec())).map_err(err))
             .collect()
+    }
+}
+
+#[cfg(all(test, feature = "onnx"))]
+mod tests {
+    use super::*;
+
+    /// A deterministic input in [0, 1) (a small LCG; no dependency).
+    fn input(len: usize) -> Vec<f32> {
+        let mut x = 0x2545_f491u32;
+        (0..len)
+            .map(|_| {
+                x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                (x >> 8) as f32 / (1u32 << 24) as f32
+            })
+            .collect()
+    }
+
+    /// The max/min `PRelu` gives tract's own outputs, bit for bit, on both models that use it.
+    #[test]
+    fn fast_prelu_matches_tracts_prelu() {
+        for (name, data, side) in
+            [("iris_landmark", IRIS_LANDMARK_ONNX, 64), ("face_landmark", FACE_LANDMARK_ONNX, 192)]
+        {
+            let fast = Net::from_bytes(name, data, side, onnx_fast_prelu).expect("fast");
+            let stock = Net::from_bytes(name, data, side, tract_onnx::onnx).expect("stock");
+            let iffs = |n: &Net| n.plan.model().nodes().iter().filter(|n| n.op().name() == "Iff").count();
+            assert_eq!(iffs(&fast), 0, "{name}: every PRelu is one pass");
+            assert!(iffs(&stock) > 10, "{name}: tract's own PRelu selects");
+            let x = input(side * side * 3);
+            let (a, b) = (fast.run(x.clone()).expect("run"), stock.run(x).expect("run"));
+            assert_eq!(a.len(), b.len(), "{name}");
+            for (oa, ob) in a.iter().zip(&b) {
+                assert_eq!(oa.len(), ob.len(), "{name}");
+                let same = oa.iter().zip(ob).all(|(p, q)| p.to_bits() == q.to_bits() || (*p == 0.0 && *q == 0.0));
+                assert!(same, "{name}: outputs differ");
+            }
+        }
     }
 }
