@@ -7,7 +7,7 @@
 use glam::{Affine2, Vec2};
 use image::RgbImage;
 
-use super::geometry::{sample_rgb, Point, Rect};
+use super::geometry::{Point, Rect};
 use super::model::{ModelPaths, Net, FACE_DETECTION_ONNX};
 use super::EstimateError;
 
@@ -129,8 +129,7 @@ impl FaceDetector {
         let origin = r.center() - Vec2::splat(extent / 2.0);
         let map = Affine2::from_scale_angle_translation(Vec2::splat(s), 0.0, origin);
         let (lo, hi) = self.cfg.input_range;
-        let input = sample_rgb(img, &map, self.cfg.side, self.cfg.side, lo, hi, false);
-        let out = self.net.run(input)?;
+        let out = self.net.run_image(img, &map, (lo, hi), false)?;
         let n = self.anchors.len();
         let (mut regs, mut scores) = (None, None);
         for o in &out {

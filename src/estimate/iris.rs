@@ -5,7 +5,7 @@
 use glam::Vec2;
 use image::RgbImage;
 
-use super::geometry::{line_angle, sample_rgb, Roi};
+use super::geometry::{line_angle, Roi};
 use super::mesh::MeshLandmarks;
 use super::model::{ModelPaths, Net, IRIS_LANDMARK_ONNX};
 use super::EstimateError;
@@ -83,7 +83,7 @@ impl IrisModel {
         let Some(roi) = Roi::around(&[a, b], line_angle(a, b), EYE_ROI_SCALE) else { return Ok(None) };
         let side = IRIS_SIDE as f32;
         let map = roi.to_image(side);
-        let out = self.net.run(sample_rgb(img, &map, IRIS_SIDE, IRIS_SIDE, 0.0, 1.0, mirror))?;
+        let out = self.net.run_image(img, &map, (0.0, 1.0), mirror)?;
         let iris = out.iter().find(|o| o.len() == IRIS_POINTS * 3).ok_or(EstimateError::ModelOutput {
             name: "iris_landmark",
             got: out.first().map_or(0, Vec::len),

@@ -5,7 +5,7 @@ use glam::{Vec2, Vec3};
 use image::RgbImage;
 
 use super::detect::{keypoint, Detection};
-use super::geometry::{line_angle, sample_rgb, Roi};
+use super::geometry::{line_angle, Roi};
 use super::model::{ModelPaths, Net, FACE_LANDMARK_ONNX};
 use super::EstimateError;
 
@@ -77,7 +77,7 @@ impl FaceMesh {
     pub fn run_roi(&self, img: &RgbImage, roi: Roi) -> Result<MeshLandmarks, EstimateError> {
         let side = MESH_SIDE as f32;
         let map = roi.to_image(side);
-        let out = self.net.run(sample_rgb(img, &map, MESH_SIDE, MESH_SIDE, 0.0, 1.0, false))?;
+        let out = self.net.run_image(img, &map, (0.0, 1.0), false)?;
         let name = "face_landmark";
         let lm = out.iter().find(|o| o.len() == NUM_LANDMARKS * 3).ok_or(EstimateError::ModelOutput {
             name,

@@ -108,7 +108,9 @@ pub fn open(input: &Input, info: &VideoInfo, opts: DecodeOptions) -> Result<Deco
 
 fn spawn_ffmpeg(input: &Input, path: &Path, rate: f64, opts: DecodeOptions) -> Result<Child, VideoError> {
     let mut cmd = Command::new(FFMPEG);
-    cmd.args(["-hide_banner", "-nostdin", "-v", "error"]);
+    // One decoding thread: frame threads cost CPU (170 against 186 ms for 60 frames 640x480)
+    // and the decoder already has a core of its own beside the estimating thread.
+    cmd.args(["-hide_banner", "-nostdin", "-v", "error", "-threads", "1"]);
     if let Some(s) = opts.start {
         cmd.args(["-ss", &format!("{s}")]);
     }
