@@ -152,6 +152,11 @@ mod fast_prelu {
         }
     }
 
+    /// The one outlet a node wired.
+    fn single(outlets: TVec<OutletId>) -> TractResult<OutletId> {
+        outlets.first().copied().context("a node without output")
+    }
+
     impl Expansion for Prelu {
         fn name(&self) -> StaticName {
             "Prelu".into()
@@ -165,8 +170,9 @@ mod fast_prelu {
         ) -> InferenceResult {
             check_input_arity(inputs, 2)?;
             check_output_arity(outputs, 1)?;
-            s.equals(&inputs[0].datum_type, &outputs[0].datum_type)?;
-            s.equals(&inputs[0].shape, &outputs[0].shape)?;
+            let (Some(x), Some(y)) = (inputs.first(), outputs.first()) else { bail!("PRelu: no input or output") };
+            s.equals(&x.datum_type, &y.datum_type)?;
+            s.equals(&x.shape, &y.shape)?;
             Ok(())
         }
 
@@ -177,11 +183,8 @@ mod fast_prelu {
             };
             let rank = model.outlet_fact(a)?.rank();
             while model.outlet_fact(b)?.rank() < rank {
-                b = model.wire_node(
-                    format!("{name}.add-axis-{}", model.outlet_fact(b)?.rank()),
-                    AxisOp::Add(0),
-                    &[b],
-                )?[0];
+                let axis = format!("{name}.add-axis-{}", model.outlet_fact(b)?.rank());
+                b = single(model.wire_node(axis, AxisOp::Add(0), &[b])?)?;
             }
             let fast = match (&model.outlet_fact(a)?.datum_type, &model.outlet_fact(b)?.konst) {
                 (dt, Some(slope)) if *dt == f32::datum_type() => PreluAxis::new(rank, slope),
@@ -193,10 +196,10 @@ mod fast_prelu {
             // tract's own expansion.
             let zero =
                 tensor0(0.0).cast_to_dt(model.outlet_fact(a)?.datum_type)?.into_owned().broadcast_into_rank(rank)?;
-            let ab = model.wire_node(format!("{name}.mul"), math::mul(), &[a, b])?[0];
+            let ab = single(model.wire_node(format!("{name}.mul"), math::mul(), &[a, b])?)?;
             let zero = model.add_const(format!("{name}.zero"), zero)?;
             let test = model.wire_node(format!("{name}.test"), TypedBinOp(logic::comp_gt(), None), &[zero, a])?;
-            model.wire_node(format!("{name}.iff"), logic::Iff, &[test[0], ab, a])
+            model.wire_node(format!("{name}.iff"), logic::Iff, &[single(test)?, ab, a])
         }
     }
 }
@@ -498,7 +501,7 @@ mod sample_tests {
         }
         // Some of the first map's pixels are inside, the third's partly outside (black).
         let third = sample_rgb_into(&img, &maps[2], 16, (0.0, 1.0), false, false);
-        assert!(third.iter().any(|&v| v == 0.0) && third.iter().any(|&v| v > 0.0));
+        assert!(third.contains(&0.0) && third.iter().any(|&v| v > 0.0));
     }
 
     #[test]
