@@ -15,7 +15,7 @@ use std::sync::Arc;
 #[cfg(feature = "onnx")]
 use tract_onnx::prelude::*;
 
-use glam::{Affine2, Vec2};
+use glam::Affine2;
 use image::RgbImage;
 
 use super::EstimateError;
@@ -65,144 +65,11 @@ fn onnx_fast_prelu() -> tract_onnx::Onnx {
 }
 
 #[cfg(feature = "onnx")]
-mod fast_prelu {
-    use tract_onnx::tract_core::ops::binary::TypedBinOp;
-    use tract_onnx::tract_core::ops::{logic, math};
-    use tract_onnx::tract_hir::internal::*;
+mod fast_prelu;
+mod sample;
 
-    /// The ONNX `PRelu` node, wired as [`PreluAxis`] where it can be.
-    #[derive(Debug, Clone, Hash, PartialEq, Eq)]
-    pub struct Prelu;
-
-    /// `x < 0 ? slope[c] * x : x`, `c` the index along `axis` (the slope's only axis longer
-    /// than 1; a single slope has `axis` 0 and one value).
-    #[derive(Debug, Clone)]
-    pub struct PreluAxis {
-        axis: usize,
-        slopes: Vec<f32>,
-    }
-
-    /// Equal when the axis and every slope's bits are (tract compares ops to merge nodes).
-    impl PartialEq for PreluAxis {
-        fn eq(&self, other: &Self) -> bool {
-            self.axis == other.axis
-                && self.slopes.len() == other.slopes.len()
-                && self.slopes.iter().zip(&other.slopes).all(|(a, b)| a.to_bits() == b.to_bits())
-        }
-    }
-
-    impl Eq for PreluAxis {}
-
-    impl PreluAxis {
-        /// The op for an f32 input of `rank` and a constant `slope` of the same rank, if the
-        /// slope varies along one axis at most.
-        fn new(rank: usize, slope: &Tensor) -> Option<PreluAxis> {
-            if slope.datum_type() != f32::datum_type() || slope.rank() != rank {
-                return None;
-            }
-            let long: Vec<usize> = (0..rank).filter(|&k| slope.shape().get(k).is_some_and(|&d| d != 1)).collect();
-            let axis = match long.as_slice() {
-                [] => 0,
-                [k] => *k,
-                _ => return None,
-            };
-            let slopes = slope.try_as_plain_ram().ok()?.as_slice::<f32>().ok()?.to_vec();
-            Some(PreluAxis { axis, slopes })
-        }
-    }
-
-    impl Op for PreluAxis {
-        fn name(&self) -> StaticName {
-            "PreluAxis".into()
-        }
-        op_as_typed_op!();
-    }
-
-    impl EvalOp for PreluAxis {
-        op_out_of_plan!();
-
-        fn eval(&self, _ctx: &EvalContext, inputs: TVec<TValue>) -> TractResult<TVec<TValue>> {
-            let x = args_1!(inputs);
-            let shape: TVec<usize> = x.shape().into();
-            let along = shape.get(self.axis).copied().unwrap_or(1);
-            let n = self.slopes.len();
-            ensure!(n == 1 || n == along, "PRelu: {n} slopes for an axis of {along}");
-            // Elements sharing one slope are contiguous runs of `inner` (the axes after `axis`).
-            let inner: usize = if n == 1 { shape.iter().product() } else { shape.iter().skip(self.axis + 1).product() };
-            let mut t = x.into_tensor();
-            {
-                let mut plain = t.try_as_plain_ram_mut()?;
-                let data = plain.as_slice_mut::<f32>()?;
-                for (run, &s) in data.chunks_mut(inner.max(1)).zip(self.slopes.iter().cycle()) {
-                    for v in run {
-                        *v = if *v < 0.0 { s * *v } else { *v };
-                    }
-                }
-            }
-            Ok(tvec!(t.into_tvalue()))
-        }
-    }
-
-    impl TypedOp for PreluAxis {
-        as_op!();
-
-        fn output_facts(&self, inputs: &[&TypedFact]) -> TractResult<TVec<TypedFact>> {
-            let x = inputs.first().context("PRelu: no input")?;
-            Ok(tvec!(x.datum_type.fact(x.shape.clone())))
-        }
-    }
-
-    /// The one outlet a node wired.
-    fn single(outlets: TVec<OutletId>) -> TractResult<OutletId> {
-        outlets.first().copied().context("a node without output")
-    }
-
-    impl Expansion for Prelu {
-        fn name(&self) -> StaticName {
-            "Prelu".into()
-        }
-
-        fn rules<'r, 'p: 'r, 's: 'r>(
-            &'s self,
-            s: &mut Solver<'r>,
-            inputs: &'p [TensorProxy],
-            outputs: &'p [TensorProxy],
-        ) -> InferenceResult {
-            check_input_arity(inputs, 2)?;
-            check_output_arity(outputs, 1)?;
-            let (Some(x), Some(y)) = (inputs.first(), outputs.first()) else { bail!("PRelu: no input or output") };
-            s.equals(&x.datum_type, &y.datum_type)?;
-            s.equals(&x.shape, &y.shape)?;
-            Ok(())
-        }
-
-        fn wire(&self, name: &str, model: &mut TypedModel, inputs: &[OutletId]) -> TractResult<TVec<OutletId>> {
-            let (a, mut b) = match inputs {
-                [a, b] => (*a, *b),
-                _ => bail!("PRelu takes 2 inputs, got {}", inputs.len()),
-            };
-            let rank = model.outlet_fact(a)?.rank();
-            while model.outlet_fact(b)?.rank() < rank {
-                let axis = format!("{name}.add-axis-{}", model.outlet_fact(b)?.rank());
-                b = single(model.wire_node(axis, AxisOp::Add(0), &[b])?)?;
-            }
-            let fast = match (&model.outlet_fact(a)?.datum_type, &model.outlet_fact(b)?.konst) {
-                (dt, Some(slope)) if *dt == f32::datum_type() => PreluAxis::new(rank, slope),
-                _ => None,
-            };
-            if let Some(op) = fast {
-                return model.wire_node(name, op, &[a]);
-            }
-            // tract's own expansion.
-            let zero =
-                tensor0(0.0).cast_to_dt(model.outlet_fact(a)?.datum_type)?.into_owned().broadcast_into_rank(rank)?;
-            let ab = single(model.wire_node(format!("{name}.mul"), math::mul(), &[a, b])?)?;
-            let zero = model.add_const(format!("{name}.zero"), zero)?;
-            let test = model.wire_node(format!("{name}.test"), TypedBinOp(logic::comp_gt(), None), &[zero, a])?;
-            model.wire_node(format!("{name}.iff"), logic::Iff, &[single(test)?, ab, a])
-        }
-    }
-}
+#[cfg(feature = "onnx")]
+use sample::sample_rgb_into;
 
 /// One loaded, optimised network with a single NHWC image input.
 #[derive(Clone)]
@@ -347,90 +214,6 @@ impl Net {
     }
 }
 
-/// [`geometry::sample_rgb`](super::geometry::sample_rgb) of a `side` x `side` input, bit for
-/// bit the same values, written channel-planar (NCHW) with `planar`, else interleaved
-/// (NHWC). Pixels whose four neighbours are all inside the image read them without bounds
-/// tests; the others go through the same border rule (black outside).
-#[cfg_attr(not(feature = "onnx"), allow(dead_code))]
-fn sample_rgb_into(
-    img: &RgbImage,
-    map: &Affine2,
-    side: usize,
-    range: (f32, f32),
-    flip_x: bool,
-    planar: bool,
-) -> Vec<f32> {
-    let (lo, hi) = range;
-    let (iw, ih) = (img.width() as i64, img.height() as i64);
-    let raw = img.as_raw();
-    let scale = (hi - lo) / 255.0;
-    let plane = side * side;
-    let mut out = vec![0.0f32; plane * 3];
-    let px = |x: i64, y: i64, c: usize| -> f32 {
-        if x < 0 || y < 0 || x >= iw || y >= ih {
-            return 0.0;
-        }
-        let i = ((y * iw + x) * 3) as usize + c;
-        raw.get(i).map_or(0.0, |&v| f32::from(v))
-    };
-    let stride = (iw.max(0) as usize) * 3;
-    for v in 0..side {
-        for u in 0..side {
-            let uu = if flip_x { (side - 1 - u) as f32 } else { u as f32 };
-            let p = map.transform_point2(Vec2::new(uu + 0.5, v as f32 + 0.5)) - Vec2::splat(0.5);
-            let (fx, fy) = (floor(p.x), floor(p.y));
-            let (ax, ay) = (p.x - fx, p.y - fy);
-            let (x, y) = (fx as i64, fy as i64);
-            // The four neighbours' bytes when all are inside: rows y and y + 1 from x.
-            let inside = x >= 0 && y >= 0 && x + 1 < iw && y + 1 < ih;
-            let quad = if inside {
-                let i = y as usize * stride + x as usize * 3;
-                match (raw.get(i..i + 6), raw.get(i + stride..i + stride + 6)) {
-                    (Some(t), Some(b)) => Some((t, b)),
-                    _ => None,
-                }
-            } else {
-                None
-            };
-            let k = v * side + u;
-            for c in 0..3 {
-                let (p00, p10, p01, p11) = match quad {
-                    Some((t, b)) => (
-                        t.get(c).map_or(0.0, |&q| f32::from(q)),
-                        t.get(c + 3).map_or(0.0, |&q| f32::from(q)),
-                        b.get(c).map_or(0.0, |&q| f32::from(q)),
-                        b.get(c + 3).map_or(0.0, |&q| f32::from(q)),
-                    ),
-                    None => (px(x, y, c), px(x + 1, y, c), px(x, y + 1, c), px(x + 1, y + 1, c)),
-                };
-                let top = p00 * (1.0 - ax) + p10 * ax;
-                let bot = p01 * (1.0 - ax) + p11 * ax;
-                let slot = if planar { c * plane + k } else { k * 3 + c };
-                if let Some(o) = out.get_mut(slot) {
-                    *o = lo + (top * (1.0 - ay) + bot * ay) * scale;
-                }
-            }
-        }
-    }
-    out
-}
-
-#[cfg_attr(not(feature = "onnx"), allow(dead_code))]
-/// `x.floor()` without the libm call the baseline x86-64 target makes of it (no SSE4.1
-/// `roundss`): the same value for every finite `x` (through the integers, exact below 2^63;
-/// beyond 2^23 every float is an integer already) and NaN for NaN.
-fn floor(x: f32) -> f32 {
-    if x.abs() >= 8_388_608.0 || x.is_nan() {
-        return if x.is_nan() { x } else { x.floor() };
-    }
-    let t = x as i32 as f32;
-    if t > x {
-        t - 1.0
-    } else {
-        t
-    }
-}
-
 #[cfg(all(test, feature = "onnx"))]
 mod tests {
     use super::*;
@@ -446,7 +229,7 @@ mod tests {
             .collect()
     }
 
-    /// The max/min `PRelu` gives tract's own outputs, bit for bit, on both models that use it.
+    /// The one-pass `PRelu` gives tract's own outputs, bit for bit, on both models that use it.
     #[test]
     fn fast_prelu_matches_tracts_prelu() {
         for (name, data, side) in
@@ -466,50 +249,5 @@ mod tests {
                 assert!(same, "{name}: outputs differ");
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod sample_tests {
-    use super::*;
-    use crate::estimate::geometry::sample_rgb;
-
-    /// `sample_rgb_into` gives `sample_rgb`'s values bit for bit, interleaved and planar,
-    /// mirrored or not, for maps inside, across and outside the image's border.
-    #[test]
-    fn sampler_matches_sample_rgb() {
-        let img = RgbImage::from_fn(37, 29, |x, y| image::Rgb([(x * 7 + y) as u8, (y * 9) as u8, (x * y % 251) as u8]));
-        let maps = [
-            Affine2::from_scale_angle_translation(Vec2::splat(0.6), 0.3, Vec2::new(5.0, 3.0)),
-            Affine2::from_scale_angle_translation(Vec2::splat(1.7), -0.5, Vec2::new(-9.0, 12.5)),
-            Affine2::from_scale_angle_translation(Vec2::splat(0.9), 2.0, Vec2::new(40.0, -3.0)),
-        ];
-        for map in &maps {
-            for flip in [false, true] {
-                let side = 16;
-                let want = sample_rgb(&img, map, side, side, -1.0, 1.0, flip);
-                let nhwc = sample_rgb_into(&img, map, side, (-1.0, 1.0), flip, false);
-                assert!(want.iter().zip(&nhwc).all(|(a, b)| a.to_bits() == b.to_bits()) && want.len() == nhwc.len());
-                let nchw = sample_rgb_into(&img, map, side, (-1.0, 1.0), flip, true);
-                let plane = side * side;
-                for (i, px) in want.chunks_exact(3).enumerate() {
-                    for (c, v) in px.iter().enumerate() {
-                        assert_eq!(v.to_bits(), nchw[c * plane + i].to_bits(), "pixel {i} channel {c}");
-                    }
-                }
-            }
-        }
-        // Some of the first map's pixels are inside, the third's partly outside (black).
-        let third = sample_rgb_into(&img, &maps[2], 16, (0.0, 1.0), false, false);
-        assert!(third.contains(&0.0) && third.iter().any(|&v| v > 0.0));
-    }
-
-    #[test]
-    fn floor_is_floor() {
-        for x in [-3.5f32, -3.0, -0.25, -0.0, 0.0, 0.25, 2.999, 3.0, 1e7, -1e7, 8_388_607.5, -8_388_607.5, 3e9, -3e9] {
-            assert_eq!(floor(x).to_bits() | 0x8000_0000, x.floor().to_bits() | 0x8000_0000, "{x}");
-            assert_eq!(floor(x), x.floor(), "{x}");
-        }
-        assert!(floor(f32::NAN).is_nan());
     }
 }
