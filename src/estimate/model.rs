@@ -15,6 +15,9 @@ use std::sync::Arc;
 #[cfg(feature = "onnx")]
 use tract_onnx::prelude::*;
 
+use glam::Affine2;
+use image::RgbImage;
+
 use super::EstimateError;
 
 /// BlazeFace short range, as shipped.
@@ -46,6 +49,27 @@ impl ModelPaths {
         }
     }
 }
+
+/// The ONNX loader with `PRelu` as one pass ([`fast_prelu::PreluAxis`]) where its slope is
+/// a constant varying along one axis (per channel, as in every MediaPipe model). tract's own
+/// expansion is `0 > x ? slope * x : x` in three nodes (a product, a comparison into a
+/// boolean tensor, a select over it), the last two not vectorised: a third of Face Mesh's and
+/// of the iris model's time. The single pass computes the same expression, so the values are
+/// bit for bit tract's (unit test below). Other `PRelu`s keep tract's expansion.
+#[cfg(feature = "onnx")]
+fn onnx_fast_prelu() -> tract_onnx::Onnx {
+    let mut onnx = tract_onnx::onnx();
+    onnx.op_register
+        .insert("PRelu", |_, _| Ok((tract_onnx::tract_hir::ops::expandable::expand(fast_prelu::Prelu), vec![])));
+    onnx
+}
+
+#[cfg(feature = "onnx")]
+mod fast_prelu;
+mod sample;
+
+#[cfg(feature = "onnx")]
+use sample::sample_rgb_into;
 
 /// One loaded, optimised network with a single NHWC image input.
 #[derive(Clone)]
@@ -87,8 +111,15 @@ impl Net {
             }
             None => builtin,
         };
+        Net::from_bytes(name, data, side, onnx_fast_prelu).map_err(err)
+    }
+
+    /// The network in `data` through `loader`, the input fixed to 1 x side x side x 3 (NHWC)
+    /// or, where the graph wants it, 1 x 3 x side x side.
+    #[cfg(feature = "onnx")]
+    fn from_bytes(name: &'static str, data: &[u8], side: usize, loader: fn() -> tract_onnx::Onnx) -> TractResult<Net> {
         let build = |shape: [usize; 4]| {
-            tract_onnx::onnx()
+            loader()
                 .model_for_read(&mut std::io::Cursor::new(data))
                 .and_then(|m| m.with_input_fact(0, f32::fact(shape).into()))
                 .and_then(|m| m.into_optimized())
@@ -99,7 +130,7 @@ impl Net {
             Ok(plan) => Ok(Net { name, plan, side, nchw: false }),
             Err(first) => match build([1, 3, side, side]) {
                 Ok(plan) => Ok(Net { name, plan, side, nchw: true }),
-                Err(_) => Err(err(first)),
+                Err(_) => Err(first),
             },
         }
     }
@@ -115,16 +146,26 @@ impl Net {
         Err(EstimateError::Model { name: self.name, reason: "no ONNX runtime in this build".into() })
     }
 
+    /// Without the `onnx` feature a `Net` cannot be built, so this is never reached.
+    #[cfg(not(feature = "onnx"))]
+    pub fn run_image(
+        &self,
+        _img: &RgbImage,
+        _map: &Affine2,
+        _range: (f32, f32),
+        _flip_x: bool,
+    ) -> Result<Vec<Vec<f32>>, EstimateError> {
+        Err(EstimateError::Model { name: self.name, reason: "no ONNX runtime in this build".into() })
+    }
+
     /// Run on one NHWC input; every output flattened, in the model's output order.
     #[cfg(feature = "onnx")]
     pub fn run(&self, input: Vec<f32>) -> Result<Vec<Vec<f32>>, EstimateError> {
-        let name = self.name;
-        let err = |e: TractError| EstimateError::Model { name, reason: format!("{e:#}") };
         let expected = self.side * self.side * 3;
         if input.len() != expected {
-            return Err(EstimateError::ModelOutput { name, got: input.len(), expected });
+            return Err(EstimateError::ModelOutput { name: self.name, got: input.len(), expected });
         }
-        let t = if self.nchw {
+        let input = if self.nchw {
             let plane = self.side * self.side;
             let mut planar = vec![0.0f32; expected];
             for (i, px) in input.chunks_exact(3).enumerate() {
@@ -134,13 +175,79 @@ impl Net {
                     }
                 }
             }
-            Tensor::from_shape(&[1, 3, self.side, self.side], &planar).map_err(err)?
+            planar
         } else {
-            Tensor::from_shape(&[1, self.side, self.side, 3], &input).map_err(err)?
+            input
         };
+        self.run_layout(input)
+    }
+
+    /// Run on `img` sampled through `map` (model input pixel -> image pixel), each channel
+    /// scaled to `range`, mirrored with `flip_x`: the values of
+    /// [`geometry::sample_rgb`](super::geometry::sample_rgb) then [`Net::run`], sampled
+    /// straight into the layout the network takes (no NHWC copy to transpose).
+    #[cfg(feature = "onnx")]
+    pub fn run_image(
+        &self,
+        img: &RgbImage,
+        map: &Affine2,
+        range: (f32, f32),
+        flip_x: bool,
+    ) -> Result<Vec<Vec<f32>>, EstimateError> {
+        self.run_layout(sample_rgb_into(img, map, self.side, range, flip_x, self.nchw))
+    }
+
+    /// Run on an input already in the network's layout (`side * side * 3` values).
+    #[cfg(feature = "onnx")]
+    fn run_layout(&self, input: Vec<f32>) -> Result<Vec<Vec<f32>>, EstimateError> {
+        let name = self.name;
+        let err = |e: TractError| EstimateError::Model { name, reason: format!("{e:#}") };
+        let s = self.side;
+        let shape = if self.nchw { [1, 3, s, s] } else { [1, s, s, 3] };
+        let t: Tensor = tract_ndarray::Array4::from_shape_vec(shape, input)
+            .map_err(|e| EstimateError::Model { name, reason: format!("input: {e}") })?
+            .into();
         let out = self.plan.run(tvec!(t.into())).map_err(err)?;
         out.iter()
             .map(|v| v.try_as_plain_ram().and_then(|p| p.as_slice::<f32>().map(|s| s.to_vec())).map_err(err))
             .collect()
+    }
+}
+
+#[cfg(all(test, feature = "onnx"))]
+mod tests {
+    use super::*;
+
+    /// A deterministic input in [0, 1) (a small LCG; no dependency).
+    fn input(len: usize) -> Vec<f32> {
+        let mut x = 0x2545_f491u32;
+        (0..len)
+            .map(|_| {
+                x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                (x >> 8) as f32 / (1u32 << 24) as f32
+            })
+            .collect()
+    }
+
+    /// The one-pass `PRelu` gives tract's own outputs, bit for bit, on both models that use it.
+    #[test]
+    fn fast_prelu_matches_tracts_prelu() {
+        for (name, data, side) in
+            [("iris_landmark", IRIS_LANDMARK_ONNX, 64), ("face_landmark", FACE_LANDMARK_ONNX, 192)]
+        {
+            let fast = Net::from_bytes(name, data, side, onnx_fast_prelu).expect("fast");
+            let stock = Net::from_bytes(name, data, side, tract_onnx::onnx).expect("stock");
+            let iffs = |n: &Net| n.plan.model().nodes().iter().filter(|n| n.op().name() == "Iff").count();
+            assert_eq!(iffs(&fast), 0, "{name}: every PRelu is one pass");
+            assert!(iffs(&stock) > 10, "{name}: tract's own PRelu selects");
+            let x = input(side * side * 3);
+            let (a, b) = (fast.run(x.clone()).expect("run"), stock.run(x).expect("run"));
+            assert_eq!(a.len(), b.len(), "{name}");
+            for (oa, ob) in a.iter().zip(&b) {
+                assert_eq!(oa.len(), ob.len(), "{name}");
+                let same = oa.iter().zip(ob).all(|(p, q)| p.to_bits() == q.to_bits() || (*p == 0.0 && *q == 0.0));
+                assert!(same, "{name}: outputs differ");
+            }
+        }
     }
 }
