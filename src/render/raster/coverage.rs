@@ -251,7 +251,7 @@ impl Buffers {
         // Edges opposite each vertex: e0 = v1->v2, e1 = v2->v0, e2 = v0->v1.
         let (v0, v1, v2) = ((x[0], y[0]), (x[1], y[1]), (x[2], y[2]));
         let edges = [edge(v1, v2), edge(v2, v0), edge(v0, v1)];
-        let mut row = edges.map(|e| e.0);
+        let row = edges.map(|e| e.0);
         let step_x = edges.map(|e| e.1);
         let step_y = edges.map(|e| e.2);
         // Depth is affine in screen space: z = z0 + l1 (z1 - z0) + l2 (z2 - z0).
@@ -262,46 +262,121 @@ impl Buffers {
         let mut z_row = f64::from(z[0]) + (w1 * dz1 + w2 * dz2) * inv_area;
         let dzdx = ((step_x[1] as f64) * dz1 + (step_x[2] as f64) * dz2) * inv_area;
         let dzdy = ((step_y[1] as f64) * dz1 + (step_y[2] as f64) * dz2) * inv_area;
-        let (lo, hi) = (x0 as usize, x1 as usize + 1);
         let sw = self.sw;
+        let mut walks = [0, 1, 2].map(|e| EdgeWalk::new(row[e], step_x[e], step_y[e]));
+        let last_col = x1 - x0;
         let mut covered = false;
         for sy in y0 as usize..=y1 as usize {
+            let (mut k_lo, mut k_hi) = (0i64, last_col);
+            for w in &walks {
+                match w.kind {
+                    EdgeKind::Rising => k_lo = k_lo.max(w.q),
+                    EdgeKind::Falling => k_hi = k_hi.min(w.q),
+                    EdgeKind::Flat if w.q < 0 => k_hi = -1,
+                    EdgeKind::Flat => {}
+                }
+            }
+            for w in &mut walks {
+                w.step();
+            }
+            if k_lo > k_hi {
+                z_row += dzdy;
+                continue;
+            }
+            // Depth at the first covered sample (the same affine function as everywhere).
+            let mut zf = z_row + k_lo as f64 * dzdx;
+            z_row += dzdy;
+            let (lo, hi) = ((x0 + k_lo) as usize, (x0 + k_hi) as usize + 1);
             let range = sy * sw + lo..sy * sw + hi;
             let (Some(depth), Some(ids)) = (self.depth.get_mut(range.clone()), self.ids.get_mut(range)) else {
                 break;
             };
-            let [mut w0, mut w1, mut w2] = row;
-            let mut zf = z_row;
-            let mut inside_row = false;
             for (d, slot) in depth.iter_mut().zip(ids.iter_mut()) {
-                if (w0 | w1 | w2) >= 0 {
-                    inside_row = true;
-                    let zs = zf as f32;
-                    if zs < *d {
-                        *d = zs;
-                        *slot = id;
-                    }
-                } else if inside_row {
-                    // Convex: once out again, the rest of the row is outside.
-                    break;
+                let zs = zf as f32;
+                if zs < *d {
+                    *d = zs;
+                    *slot = id;
                 }
-                w0 += step_x[0];
-                w1 += step_x[1];
-                w2 += step_x[2];
                 zf += dzdx;
             }
-            if inside_row {
-                covered = true;
-                if let (Some(a), Some(b)) = (self.span_lo.get_mut(sy), self.span_hi.get_mut(sy)) {
-                    *a = (*a).min(lo as u32);
-                    *b = (*b).max(hi as u32);
-                }
+            covered = true;
+            if let (Some(a), Some(b)) = (self.span_lo.get_mut(sy), self.span_hi.get_mut(sy)) {
+                *a = (*a).min(lo as u32);
+                *b = (*b).max(hi as u32);
             }
-            row[0] += step_y[0];
-            row[1] += step_y[1];
-            row[2] += step_y[2];
-            z_row += dzdy;
         }
         covered
+    }
+}
+
+/// How an edge function `r + k·s` (k the sample in the row) bounds a row's inside run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum EdgeKind {
+    /// `s > 0`: inside from some k on.
+    Rising,
+    /// `s < 0`: inside up to some k.
+    Falling,
+    /// `s = 0`: the whole row is inside or outside.
+    Flat,
+}
+
+/// Where one edge's function `r + k·s` changes sign along each sample row of a triangle,
+/// stepped from row to row exactly in integers (a Bresenham-style quotient and remainder:
+/// no division per row, no rounding).
+///
+/// `q` is the bound of the row: for a rising edge the first inside k (`ceil(-r / s)`), for a
+/// falling one the last (`floor(r / -s)`), for a flat edge `r` itself (inside when `>= 0`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct EdgeWalk {
+    pub(super) kind: EdgeKind,
+    pub(super) q: i64,
+    /// `|s|` and `0 <= rem < den`: rising `rem = r + q·s`, falling `rem = r - q·|s|`.
+    rem: i64,
+    den: i64,
+    /// The change of `q` and `rem` per row, from the row step `t` of the edge function, and
+    /// of `q` when `rem` wraps.
+    dq: i64,
+    dr: i64,
+    carry: i64,
+}
+
+impl EdgeWalk {
+    /// The edge `r + k·s` on the first row, `t` its change per row.
+    #[inline]
+    pub(super) fn new(r: i64, s: i64, t: i64) -> Self {
+        match s.signum() {
+            1 => EdgeWalk {
+                kind: EdgeKind::Rising,
+                q: -r.div_euclid(s),
+                rem: r.rem_euclid(s),
+                den: s,
+                dq: -t.div_euclid(s),
+                dr: t.rem_euclid(s),
+                carry: -1,
+            },
+            -1 => EdgeWalk {
+                kind: EdgeKind::Falling,
+                q: r.div_euclid(-s),
+                rem: r.rem_euclid(-s),
+                den: -s,
+                dq: t.div_euclid(-s),
+                dr: t.rem_euclid(-s),
+                carry: 1,
+            },
+            _ => EdgeWalk { kind: EdgeKind::Flat, q: r, rem: 0, den: 1, dq: t, dr: 0, carry: 0 },
+        }
+    }
+
+    /// Move to the next row.
+    #[inline]
+    pub(super) fn step(&mut self) {
+        // With t = d·den + dr (0 <= dr < den): r' = r + t moves the crossing by d samples
+        // (against the edge's direction when rising), plus one more when the remainder wraps.
+        self.q += self.dq;
+        self.rem += self.dr;
+        if self.rem >= self.den {
+            self.rem -= self.den;
+            self.q += self.carry;
+        }
     }
 }

@@ -132,6 +132,71 @@ fn random_fans_have_no_cracks_or_overlaps() {
     }
 }
 
+/// The row spans of `rasterize` (stepped with [`EdgeWalk`]) cover exactly the sample centres where all three biased edge
+/// functions are non-negative (checked sample by sample), with the affine depth, for slivers,
+/// large triangles and triangles hanging over every side of the buffer.
+#[test]
+fn row_spans_match_the_per_sample_edge_test() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = |m: i64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % m as u64) as i64
+    };
+    let (w, h) = (41usize, 33usize);
+    let mut inside_total = 0;
+    for round in 0..600 {
+        // Vertices up to 10 samples beyond the buffer; every third triangle a sliver (two
+        // vertices within a sample of each other), every fifth one with an axis-aligned edge.
+        let mut span = |n: usize| rnd((n as i64 + 20) * SUB) - 10 * SUB;
+        let mut x = [span(w), span(w), span(w)];
+        let mut y = [span(h), span(h), span(h)];
+        if round % 3 == 0 {
+            x[2] = x[1] + rnd(SUB) - SUB / 2;
+            y[2] = y[1] + rnd(SUB) - SUB / 2;
+        }
+        if round % 5 == 0 {
+            y[1] = y[0];
+            x[2] = x[0];
+        }
+        if orient(x[0], y[0], x[1], y[1], x[2], y[2]) < 0 {
+            x.swap(1, 2);
+            y.swap(1, 2);
+        }
+        let area = orient(x[0], y[0], x[1], y[1], x[2], y[2]);
+        let z = [0.25f32, 0.5, 0.75];
+        let mut b = Buffers::default();
+        b.reset(w, h);
+        let covered = b.rasterize(x, y, z, 7);
+        let mut any = false;
+        for sy in 0..h {
+            for sx in 0..w {
+                let (px, py) = (sx as i64 * SUB + SUB / 2, sy as i64 * SUB + SUB / 2);
+                let e = |a: usize, c: usize| {
+                    let bias = if is_top_left(x[a], y[a], x[c], y[c]) { 0 } else { -1 };
+                    orient(x[a], y[a], x[c], y[c], px, py) + bias >= 0
+                };
+                let inside = area > 0 && e(1, 2) && e(2, 0) && e(0, 1);
+                let i = sy * w + sx;
+                assert_eq!(b.ids[i] == 7, inside, "round {round}, sample ({sx},{sy})");
+                if inside {
+                    any = true;
+                    inside_total += 1;
+                    let (l1, l2) =
+                        (orient(x[2], y[2], x[0], y[0], px, py) as f64, orient(x[0], y[0], x[1], y[1], px, py) as f64);
+                    let want = 0.25 + (l1 * 0.25 + l2 * 0.5) / area as f64;
+                    assert!((f64::from(b.depth[i]) - want).abs() < 1e-6, "round {round}: depth {}", b.depth[i]);
+                    let (lo, hi) = (b.span_lo[sy] as usize, b.span_hi[sy] as usize);
+                    assert!(lo <= sx && sx < hi, "sample outside its row's span");
+                }
+            }
+        }
+        assert_eq!(covered, any, "round {round}");
+    }
+    assert!(inside_total > 10_000, "too few covered samples to mean anything: {inside_total}");
+}
+
 #[test]
 fn tile_occlusion_never_rejects_a_triangle_that_would_change_a_sample() {
     let mut seed = 0x9e37_79b9_7f4a_7c15u64;
