@@ -47,6 +47,8 @@ impl Renderer {
         for (j, c) in centres.iter_mut().enumerate().take(nn) {
             *c = ((j % n) as f32 + 0.5, (j / n) as f32 + 0.5);
         }
+        // Scratch of `resolve_mixed`, set up once per frame rather than once per pixel.
+        let mut groups = [Group::default(); MAX_PIXEL_SAMPLES];
         for (py, row) in img.chunks_exact_mut(width * 3).enumerate() {
             // Pixels this row's samples may cover; the rest is background.
             let (mut lo, mut hi) = (width, 0usize);
@@ -66,24 +68,29 @@ impl Renderer {
                 out.copy_from_slice(&bg_px);
             }
             for (px, out) in (lo..hi).zip(middle.chunks_exact_mut(3)) {
-                // `ids` holds n x n: exactly n rows of n.
-                for (sy, dst) in ids.chunks_exact_mut(n).enumerate() {
-                    let base = (py * n + sy) * sw + px * n;
-                    match self.buffers.ids.get(base..base + n) {
-                        Some(src) => dst.copy_from_slice(src),
-                        None => dst.fill(EMPTY),
-                    }
-                }
-                // Never empty (checked above).
-                let Some((&first, rest)) = ids.split_first() else { continue };
-                let colour = if rest.iter().all(|&i| i == first) {
+                // The pixel's n rows of n samples, straight from the buffer (a copy only for
+                // the mixed pixels: `copy_from_slice` of n ids was a libc call per row).
+                let base = py * n * sw + px * n;
+                let first = self.buffers.ids.get(base).copied().unwrap_or(EMPTY);
+                let uniform = (0..n).all(|sy| {
+                    let row = base + sy * sw;
+                    self.buffers.ids.get(row..row + n).is_some_and(|r| r.iter().all(|&i| i == first))
+                });
+                let colour = if uniform {
                     if first == EMPTY {
                         out.copy_from_slice(&bg_px);
                         continue;
                     }
                     self.shade_id(first, (px * n) as f32 + half, (py * n) as f32 + half)
                 } else {
-                    self.resolve_mixed(ids, &centres, (px * n) as f32, (py * n) as f32, bg)
+                    // `ids` holds n x n: exactly n rows of n.
+                    for (sy, dst) in ids.chunks_exact_mut(n).enumerate() {
+                        let row = base + sy * sw;
+                        for (sx, d) in dst.iter_mut().enumerate() {
+                            *d = self.buffers.ids.get(row + sx).copied().unwrap_or(EMPTY);
+                        }
+                    }
+                    self.resolve_mixed(ids, &centres, &mut groups, (px * n) as f32, (py * n) as f32, bg)
                 };
                 out.copy_from_slice(&quantise(colour));
             }
@@ -97,25 +104,28 @@ impl Renderer {
         &self,
         ids: &[u32],
         centres: &[(f32, f32); MAX_PIXEL_SAMPLES],
+        groups: &mut [Group; MAX_PIXEL_SAMPLES],
         x0: f32,
         y0: f32,
         bg: Vec3A,
     ) -> Vec3A {
         // Distinct ids with their sample counts and sample-centre sums; at most one per sample,
-        // and there are at most MAX_PIXEL_SAMPLES samples (the zip with `centres`).
-        let mut groups = [Group::default(); MAX_PIXEL_SAMPLES];
+        // and there are at most MAX_PIXEL_SAMPLES samples (the zip with `centres`). Only the
+        // first `k` entries are this pixel's: each is reset when it is taken.
         let mut k = 0;
         for (&s, &(cx, cy)) in ids.iter().zip(centres) {
             let slot = match groups.iter().take(k).position(|g| g.id == s) {
                 Some(slot) => slot,
                 None => {
+                    if let Some(g) = groups.get_mut(k) {
+                        *g = Group { id: s, ..Group::default() };
+                    }
                     k += 1;
                     k - 1
                 }
             };
             // Always present: slot < k <= MAX_PIXEL_SAMPLES.
             let Some(g) = groups.get_mut(slot) else { break };
-            g.id = s;
             g.count += 1;
             g.sum.0 += cx;
             g.sum.1 += cy;
