@@ -173,16 +173,7 @@ impl Buffers {
         if !near.is_finite() || self.tiles_w == 0 {
             return false;
         }
-        let half = SUB / 2;
-        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
-        let last = |hi: i64| (hi - half).div_euclid(SUB);
-        let x0 = first(s[0].x.min(s[1].x).min(s[2].x)).max(0);
-        let x1 = last(s[0].x.max(s[1].x).max(s[2].x)).min(self.sw as i64 - 1);
-        let y0 = first(s[0].y.min(s[1].y).min(s[2].y)).max(0);
-        let y1 = last(s[0].y.max(s[1].y).max(s[2].y)).min(self.sh as i64 - 1);
-        if x0 > x1 || y0 > y1 {
-            return true;
-        }
+        let Some((x0, x1, y0, y1)) = self.sample_bounds(s.map(|v| v.x), s.map(|v| v.y)) else { return true };
         let t = TILE as i64;
         (y0 / t..=y1 / t).all(|ty| {
             (x0 / t..=x1 / t)
@@ -201,6 +192,11 @@ impl Buffers {
         let ([s0, s1, s2], [c0, c1, c2]) = (s, corners);
         let (s, corners) = if area < 0 { ([s0, s2, s1], [c0, c2, c1]) } else { ([s0, s1, s2], [c0, c1, c2]) };
         let (x, y) = (s.map(|v| v.x), s.map(|v| v.y));
+        // No sample centre in the bounding box (a sub-sample triangle, or one off the
+        // buffer): nothing to record.
+        if self.sample_bounds(x, y).is_none() {
+            return false;
+        }
         let inv = SUB as f64 / area.unsigned_abs() as f64;
         let grad = |d: i64| (d as f64 * inv) as f32;
         self.tris.push(RasterTri {
@@ -219,6 +215,21 @@ impl Buffers {
         covered
     }
 
+    /// The first and last sample column and row whose centres the bounding box of the
+    /// snapped vertices `x`, `y` holds, clamped to the buffer (`None`: no sample).
+    #[inline]
+    pub(super) fn sample_bounds(&self, x: [i64; 3], y: [i64; 3]) -> Option<(i64, i64, i64, i64)> {
+        let half = SUB / 2;
+        // Sample i has its centre at i*SUB + SUB/2.
+        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
+        let last = |hi: i64| (hi - half).div_euclid(SUB);
+        let x0 = first(x[0].min(x[1]).min(x[2])).max(0);
+        let x1 = last(x[0].max(x[1]).max(x[2])).min(self.sw as i64 - 1);
+        let y0 = first(y[0].min(y[1]).min(y[2])).max(0);
+        let y1 = last(y[0].max(y[1]).max(y[2])).min(self.sh as i64 - 1);
+        (x0 <= x1 && y0 <= y1).then_some((x0, x1, y0, y1))
+    }
+
     /// Scan-convert one triangle (vertices already snapped, positively oriented). Returns
     /// whether any sample centre lay inside it (whatever the depth test said).
     pub(super) fn rasterize(&mut self, x: [i64; 3], y: [i64; 3], z: [f32; 3], id: u32) -> bool {
@@ -227,20 +238,7 @@ impl Buffers {
             return false;
         }
         let half = SUB / 2;
-        let min_x = x[0].min(x[1]).min(x[2]);
-        let max_x = x[0].max(x[1]).max(x[2]);
-        let min_y = y[0].min(y[1]).min(y[2]);
-        let max_y = y[0].max(y[1]).max(y[2]);
-        // Sample i has its centre at i*SUB + SUB/2.
-        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
-        let last = |hi: i64| (hi - half).div_euclid(SUB);
-        let x0 = first(min_x).max(0);
-        let x1 = last(max_x).min(self.sw as i64 - 1);
-        let y0 = first(min_y).max(0);
-        let y1 = last(max_y).min(self.sh as i64 - 1);
-        if x0 > x1 || y0 > y1 {
-            return false;
-        }
+        let Some((x0, x1, y0, y1)) = self.sample_bounds(x, y) else { return false };
         let px = x0 * SUB + half;
         let py = y0 * SUB + half;
         // Edge a->b: its function at the first sample (top-left biased) and its steps.
@@ -263,7 +261,12 @@ impl Buffers {
         let dzdx = ((step_x[1] as f64) * dz1 + (step_x[2] as f64) * dz2) * inv_area;
         let dzdy = ((step_y[1] as f64) * dz1 + (step_y[2] as f64) * dz2) * inv_area;
         let sw = self.sw;
-        let mut walks = [0, 1, 2].map(|e| EdgeWalk::new(row[e], step_x[e], step_y[e]));
+        // Written out: through `array::map` the constructor was not inlined.
+        let mut walks = [
+            EdgeWalk::new(row[0], step_x[0], step_y[0]),
+            EdgeWalk::new(row[1], step_x[1], step_y[1]),
+            EdgeWalk::new(row[2], step_x[2], step_y[2]),
+        ];
         let last_col = x1 - x0;
         let mut covered = false;
         for sy in y0 as usize..=y1 as usize {
@@ -342,27 +345,17 @@ pub(super) struct EdgeWalk {
 
 impl EdgeWalk {
     /// The edge `r + k·s` on the first row, `t` its change per row.
-    #[inline]
+    #[inline(always)]
     pub(super) fn new(r: i64, s: i64, t: i64) -> Self {
         match s.signum() {
-            1 => EdgeWalk {
-                kind: EdgeKind::Rising,
-                q: -r.div_euclid(s),
-                rem: r.rem_euclid(s),
-                den: s,
-                dq: -t.div_euclid(s),
-                dr: t.rem_euclid(s),
-                carry: -1,
-            },
-            -1 => EdgeWalk {
-                kind: EdgeKind::Falling,
-                q: r.div_euclid(-s),
-                rem: r.rem_euclid(-s),
-                den: -s,
-                dq: t.div_euclid(-s),
-                dr: t.rem_euclid(-s),
-                carry: 1,
-            },
+            1 => {
+                let ((q, rem), (dq, dr)) = (div_rem_floor(r, s), div_rem_floor(t, s));
+                EdgeWalk { kind: EdgeKind::Rising, q: -q, rem, den: s, dq: -dq, dr, carry: -1 }
+            }
+            -1 => {
+                let ((q, rem), (dq, dr)) = (div_rem_floor(r, -s), div_rem_floor(t, -s));
+                EdgeWalk { kind: EdgeKind::Falling, q, rem, den: -s, dq, dr, carry: 1 }
+            }
             _ => EdgeWalk { kind: EdgeKind::Flat, q: r, rem: 0, den: 1, dq: t, dr: 0, carry: 0 },
         }
     }
@@ -378,5 +371,17 @@ impl EdgeWalk {
             self.rem -= self.den;
             self.q += self.carry;
         }
+    }
+}
+
+/// `(a.div_euclid(b), a.rem_euclid(b))` for `b > 0`, with one hardware division (the two
+/// std calls were two).
+#[inline]
+pub(super) fn div_rem_floor(a: i64, b: i64) -> (i64, i64) {
+    let (q, r) = (a / b, a % b);
+    if r < 0 {
+        (q - 1, r + b)
+    } else {
+        (q, r)
     }
 }

@@ -90,11 +90,40 @@ impl Renderer {
                             *d = self.buffers.ids.get(row + sx).copied().unwrap_or(EMPTY);
                         }
                     }
-                    self.resolve_mixed(ids, &centres, &mut groups, (px * n) as f32, (py * n) as f32, bg)
+                    match self.continuous_pair(ids) {
+                        Some(lead) => self.shade_id(lead, (px * n) as f32 + half, (py * n) as f32 + half),
+                        None => self.resolve_mixed(ids, &centres, &mut groups, (px * n) as f32, (py * n) as f32, bg),
+                    }
                 };
                 out.copy_from_slice(&quantise(colour));
             }
         }
+    }
+
+    /// For a pixel whose samples (`ids`) all belong to two triangles of one continuous
+    /// surface (the usual mixed pixel inside a mesh), the one covering more samples (the
+    /// first in row-major order on a tie). [`Self::resolve_mixed`] shades such a pixel once,
+    /// with that triangle at the centroid of all its samples (the pixel centre: the sums of
+    /// sample centres are exact), weighted by the full count: the same colour, without its
+    /// group table and sort.
+    fn continuous_pair(&self, ids: &[u32]) -> Option<u32> {
+        let first = *ids.first()?;
+        let (mut other, mut n_first, mut n_other) = (EMPTY, 0u32, 0u32);
+        for &i in ids {
+            if i == first {
+                n_first += 1;
+            } else if i == EMPTY || (other != EMPTY && i != other) {
+                return None;
+            } else {
+                other = i;
+                n_other += 1;
+            }
+        }
+        if first == EMPTY || other == EMPTY {
+            return None;
+        }
+        let (a, b) = (self.buffers.tris.get(first as usize)?, self.buffers.tris.get(other as usize)?);
+        a.continues(b).then_some(if n_other > n_first { other } else { first })
     }
 
     /// The colour of a pixel whose samples (`ids`, row-major, centred at `centres` from the
