@@ -59,7 +59,8 @@ impl SpecularLobe {
             return x.max(0.0).powf(self.exponent);
         }
         let t = t.min(LOBE_SEGMENTS as f32);
-        let i = (t as usize).min(LOBE_SEGMENTS - 1);
+        // `t` is in 0..=LOBE_SEGMENTS here: the i32 conversion is the cheaper one.
+        let i = (t as i32 as usize).min(LOBE_SEGMENTS - 1);
         let f = t - i as f32;
         match (self.values.get(i), self.values.get(i + 1)) {
             (Some(&a), Some(&b)) => a + (b - a) * f,
@@ -112,12 +113,10 @@ impl Renderer {
         let l2 = t.l2[0] * dx + t.l2[1] * dy;
         let q = [(1.0 - l1 - l2) * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]];
         let s = q[0] + q[1] + q[2];
-        let b = if s > 0.0 && s.is_finite() {
-            let r = 1.0 / s;
-            [q[0] * r, q[1] * r, q[2] * r]
-        } else {
-            [1.0 / 3.0; 3]
-        };
+        // `s` positive and finite <=> `s > 0` and `1 / s > 0` (NaN fails both, infinity the
+        // second): two compares, where `is_finite` compiled to integer bit tests.
+        let r = 1.0 / s;
+        let b = if s > 0.0 && r > 0.0 { [q[0] * r, q[1] * r, q[2] * r] } else { [1.0 / 3.0; 3] };
         let [c0, c1, c2] = &t.corners;
         let p = c0.pos * b[0] + c1.pos * b[1] + c2.pos * b[2];
         let mut nrm = normalize_or(c0.nrm * b[0] + c1.nrm * b[1] + c2.nrm * b[2], Vec3A::Z);
@@ -166,8 +165,10 @@ pub(super) fn mesh_corner(mesh: &crate::face::PosedMesh, vert: u32, uv: Vec2) ->
 #[inline]
 pub(super) fn normalize_or(v: Vec3A, fallback: Vec3A) -> Vec3A {
     let l2 = v.dot(v);
-    if l2 > 0.0 && l2.is_finite() {
-        v * (1.0 / l2.sqrt())
+    // `l2` positive and finite <=> `l2 > 0` and `1 / √l2 > 0` (see `shade`).
+    let r = 1.0 / l2.sqrt();
+    if l2 > 0.0 && r > 0.0 {
+        v * r
     } else {
         fallback
     }
