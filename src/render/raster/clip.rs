@@ -70,12 +70,23 @@ pub(super) fn project(c: Vec4, sw: f32, sh: f32) -> Option<ScreenVert> {
     let iw = 1.0 / c.w;
     let fx = (c.x * iw * 0.5 + 0.5) * sw;
     let fy = (0.5 - c.y * iw * 0.5) * sh;
-    Some(ScreenVert {
-        x: (fx * SUB as f32).round() as i64,
-        y: (fy * SUB as f32).round() as i64,
-        z: c.z * iw,
-        inv_w: iw,
-    })
+    Some(ScreenVert { x: round_to_i64(fx * SUB as f32), y: round_to_i64(fy * SUB as f32), z: c.z * iw, inv_w: iw })
+}
+
+/// `v.round() as i64` (half away from zero, saturating, NaN to 0) without the libm call
+/// `f32::round` is on baseline x86-64 (no SSE4.1): the truncation and the fraction left are
+/// exact (below 2^23 the fraction is representable; above it every float is an integer).
+#[inline]
+pub(super) fn round_to_i64(v: f32) -> i64 {
+    let i = v as i64;
+    let frac = v - i as f32;
+    if frac >= 0.5 {
+        i.saturating_add(1)
+    } else if frac <= -0.5 {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
 }
 
 /// Project the three corners of a clipped piece (None when one is not in front of the eye).

@@ -281,6 +281,21 @@ fn clipping_at_the_near_plane_is_consistent_for_neighbours() {
     assert_eq!(clip_polygon(&[v(0.0, 0.0, -1.0, 1.0), v(1.0, 0.0, -1.0, 1.0), v(0.0, 1.0, -2.0, 1.0)], &mut p1), 0);
 }
 
+/// `round_to_i64` is `f32::round` then `as i64` for every kind of input: halves of both
+/// signs, neighbours of halves, large and huge values, infinities and NaN.
+#[test]
+fn round_to_i64_matches_std_round() {
+    let mut values = vec![0.0f32, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, f32::INFINITY, f32::NEG_INFINITY, f32::NAN];
+    values.extend([8_388_607.5f32, 8_388_608.0, 16_777_217.0, 1e19, -1e19, 9.3e18, -9.3e18, f32::MAX, f32::MIN]);
+    for k in -5000i32..5000 {
+        let h = k as f32 + 0.5;
+        values.extend([h, h.next_up(), h.next_down(), k as f32 * 0.37, k as f32 * 1234.567]);
+    }
+    for v in values {
+        assert_eq!(round_to_i64(v), v.round() as i64, "{v:e}");
+    }
+}
+
 #[test]
 fn bad_options_are_rejected() {
     let avatar = crate::render::synthetic::avatar(&Default::default());
