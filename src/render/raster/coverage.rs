@@ -333,8 +333,9 @@ pub(super) enum EdgeKind {
 pub(super) struct EdgeWalk {
     pub(super) kind: EdgeKind,
     pub(super) q: i64,
-    /// `|s|` and `0 <= rem < den`: rising `rem = r + q·s`, falling `rem = r - q·|s|`.
+    /// The remainder, in `0..den`: rising `rem = r + q·s`, falling `rem = r - q·|s|`.
     rem: i64,
+    /// `|s|`.
     den: i64,
     /// The change of `q` and `rem` per row, from the row step `t` of the edge function, and
     /// of `q` when `rem` wraps.
