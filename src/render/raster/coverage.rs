@@ -152,12 +152,17 @@ impl Buffers {
                 if cols.start < lo || cols.end > hi {
                     continue;
                 }
-                let mut far = f32::NEG_INFINITY;
+                // Column by column first (independent lanes, which the compiler vectorises),
+                // then across: the same maximum (NaN skipped, ±0 equal for the test).
+                let mut lanes = [f32::NEG_INFINITY; TILE];
                 for r in rows.clone() {
                     if let Some(d) = self.depth.get(r * sw + cols.start..r * sw + cols.end) {
-                        far = d.iter().fold(far, |m, &v| if v > m { v } else { m });
+                        for (m, &v) in lanes.iter_mut().zip(d) {
+                            *m = if v > *m { v } else { *m };
+                        }
                     }
                 }
+                let far = lanes.iter().fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
                 if let Some(t) = self.tile_max.get_mut(ty * tw + tx) {
                     *t = far;
                 }
