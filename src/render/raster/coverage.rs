@@ -152,12 +152,17 @@ impl Buffers {
                 if cols.start < lo || cols.end > hi {
                     continue;
                 }
-                let mut far = f32::NEG_INFINITY;
+                // Column by column first (independent lanes, which the compiler vectorises),
+                // then across: the same maximum (NaN skipped, ±0 equal for the test).
+                let mut lanes = [f32::NEG_INFINITY; TILE];
                 for r in rows.clone() {
                     if let Some(d) = self.depth.get(r * sw + cols.start..r * sw + cols.end) {
-                        far = d.iter().fold(far, |m, &v| if v > m { v } else { m });
+                        for (m, &v) in lanes.iter_mut().zip(d) {
+                            *m = if v > *m { v } else { *m };
+                        }
                     }
                 }
+                let far = lanes.iter().fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
                 if let Some(t) = self.tile_max.get_mut(ty * tw + tx) {
                     *t = far;
                 }
@@ -173,16 +178,7 @@ impl Buffers {
         if !near.is_finite() || self.tiles_w == 0 {
             return false;
         }
-        let half = SUB / 2;
-        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
-        let last = |hi: i64| (hi - half).div_euclid(SUB);
-        let x0 = first(s[0].x.min(s[1].x).min(s[2].x)).max(0);
-        let x1 = last(s[0].x.max(s[1].x).max(s[2].x)).min(self.sw as i64 - 1);
-        let y0 = first(s[0].y.min(s[1].y).min(s[2].y)).max(0);
-        let y1 = last(s[0].y.max(s[1].y).max(s[2].y)).min(self.sh as i64 - 1);
-        if x0 > x1 || y0 > y1 {
-            return true;
-        }
+        let Some((x0, x1, y0, y1)) = self.sample_bounds(s.map(|v| v.x), s.map(|v| v.y)) else { return true };
         let t = TILE as i64;
         (y0 / t..=y1 / t).all(|ty| {
             (x0 / t..=x1 / t)
@@ -201,6 +197,11 @@ impl Buffers {
         let ([s0, s1, s2], [c0, c1, c2]) = (s, corners);
         let (s, corners) = if area < 0 { ([s0, s2, s1], [c0, c2, c1]) } else { ([s0, s1, s2], [c0, c1, c2]) };
         let (x, y) = (s.map(|v| v.x), s.map(|v| v.y));
+        // No sample centre in the bounding box (a sub-sample triangle, or one off the
+        // buffer): nothing to record.
+        if self.sample_bounds(x, y).is_none() {
+            return false;
+        }
         let inv = SUB as f64 / area.unsigned_abs() as f64;
         let grad = |d: i64| (d as f64 * inv) as f32;
         self.tris.push(RasterTri {
@@ -219,6 +220,21 @@ impl Buffers {
         covered
     }
 
+    /// The first and last sample column and row whose centres the bounding box of the
+    /// snapped vertices `x`, `y` holds, clamped to the buffer (`None`: no sample).
+    #[inline]
+    pub(super) fn sample_bounds(&self, x: [i64; 3], y: [i64; 3]) -> Option<(i64, i64, i64, i64)> {
+        let half = SUB / 2;
+        // Sample i has its centre at i*SUB + SUB/2.
+        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
+        let last = |hi: i64| (hi - half).div_euclid(SUB);
+        let x0 = first(x[0].min(x[1]).min(x[2])).max(0);
+        let x1 = last(x[0].max(x[1]).max(x[2])).min(self.sw as i64 - 1);
+        let y0 = first(y[0].min(y[1]).min(y[2])).max(0);
+        let y1 = last(y[0].max(y[1]).max(y[2])).min(self.sh as i64 - 1);
+        (x0 <= x1 && y0 <= y1).then_some((x0, x1, y0, y1))
+    }
+
     /// Scan-convert one triangle (vertices already snapped, positively oriented). Returns
     /// whether any sample centre lay inside it (whatever the depth test said).
     pub(super) fn rasterize(&mut self, x: [i64; 3], y: [i64; 3], z: [f32; 3], id: u32) -> bool {
@@ -227,20 +243,7 @@ impl Buffers {
             return false;
         }
         let half = SUB / 2;
-        let min_x = x[0].min(x[1]).min(x[2]);
-        let max_x = x[0].max(x[1]).max(x[2]);
-        let min_y = y[0].min(y[1]).min(y[2]);
-        let max_y = y[0].max(y[1]).max(y[2]);
-        // Sample i has its centre at i*SUB + SUB/2.
-        let first = |lo: i64| -((-(lo - half)).div_euclid(SUB));
-        let last = |hi: i64| (hi - half).div_euclid(SUB);
-        let x0 = first(min_x).max(0);
-        let x1 = last(max_x).min(self.sw as i64 - 1);
-        let y0 = first(min_y).max(0);
-        let y1 = last(max_y).min(self.sh as i64 - 1);
-        if x0 > x1 || y0 > y1 {
-            return false;
-        }
+        let Some((x0, x1, y0, y1)) = self.sample_bounds(x, y) else { return false };
         let px = x0 * SUB + half;
         let py = y0 * SUB + half;
         // Edge a->b: its function at the first sample (top-left biased) and its steps.
@@ -251,7 +254,7 @@ impl Buffers {
         // Edges opposite each vertex: e0 = v1->v2, e1 = v2->v0, e2 = v0->v1.
         let (v0, v1, v2) = ((x[0], y[0]), (x[1], y[1]), (x[2], y[2]));
         let edges = [edge(v1, v2), edge(v2, v0), edge(v0, v1)];
-        let mut row = edges.map(|e| e.0);
+        let row = edges.map(|e| e.0);
         let step_x = edges.map(|e| e.1);
         let step_y = edges.map(|e| e.2);
         // Depth is affine in screen space: z = z0 + l1 (z1 - z0) + l2 (z2 - z0).
@@ -262,46 +265,129 @@ impl Buffers {
         let mut z_row = f64::from(z[0]) + (w1 * dz1 + w2 * dz2) * inv_area;
         let dzdx = ((step_x[1] as f64) * dz1 + (step_x[2] as f64) * dz2) * inv_area;
         let dzdy = ((step_y[1] as f64) * dz1 + (step_y[2] as f64) * dz2) * inv_area;
-        let (lo, hi) = (x0 as usize, x1 as usize + 1);
         let sw = self.sw;
+        // Written out: through `array::map` the constructor was not inlined.
+        let mut walks = [
+            EdgeWalk::new(row[0], step_x[0], step_y[0]),
+            EdgeWalk::new(row[1], step_x[1], step_y[1]),
+            EdgeWalk::new(row[2], step_x[2], step_y[2]),
+        ];
+        let last_col = x1 - x0;
         let mut covered = false;
         for sy in y0 as usize..=y1 as usize {
+            let (mut k_lo, mut k_hi) = (0i64, last_col);
+            for w in &walks {
+                match w.kind {
+                    EdgeKind::Rising => k_lo = k_lo.max(w.q),
+                    EdgeKind::Falling => k_hi = k_hi.min(w.q),
+                    EdgeKind::Flat if w.q < 0 => k_hi = -1,
+                    EdgeKind::Flat => {}
+                }
+            }
+            for w in &mut walks {
+                w.step();
+            }
+            if k_lo > k_hi {
+                z_row += dzdy;
+                continue;
+            }
+            // Depth at the first covered sample (the same affine function as everywhere).
+            let mut zf = z_row + k_lo as f64 * dzdx;
+            z_row += dzdy;
+            let (lo, hi) = ((x0 + k_lo) as usize, (x0 + k_hi) as usize + 1);
             let range = sy * sw + lo..sy * sw + hi;
             let (Some(depth), Some(ids)) = (self.depth.get_mut(range.clone()), self.ids.get_mut(range)) else {
                 break;
             };
-            let [mut w0, mut w1, mut w2] = row;
-            let mut zf = z_row;
-            let mut inside_row = false;
             for (d, slot) in depth.iter_mut().zip(ids.iter_mut()) {
-                if (w0 | w1 | w2) >= 0 {
-                    inside_row = true;
-                    let zs = zf as f32;
-                    if zs < *d {
-                        *d = zs;
-                        *slot = id;
-                    }
-                } else if inside_row {
-                    // Convex: once out again, the rest of the row is outside.
-                    break;
+                let zs = zf as f32;
+                if zs < *d {
+                    *d = zs;
+                    *slot = id;
                 }
-                w0 += step_x[0];
-                w1 += step_x[1];
-                w2 += step_x[2];
                 zf += dzdx;
             }
-            if inside_row {
-                covered = true;
-                if let (Some(a), Some(b)) = (self.span_lo.get_mut(sy), self.span_hi.get_mut(sy)) {
-                    *a = (*a).min(lo as u32);
-                    *b = (*b).max(hi as u32);
-                }
+            covered = true;
+            if let (Some(a), Some(b)) = (self.span_lo.get_mut(sy), self.span_hi.get_mut(sy)) {
+                *a = (*a).min(lo as u32);
+                *b = (*b).max(hi as u32);
             }
-            row[0] += step_y[0];
-            row[1] += step_y[1];
-            row[2] += step_y[2];
-            z_row += dzdy;
         }
         covered
+    }
+}
+
+/// How an edge function `r + k·s` (k the sample in the row) bounds a row's inside run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum EdgeKind {
+    /// `s > 0`: inside from some k on.
+    Rising,
+    /// `s < 0`: inside up to some k.
+    Falling,
+    /// `s = 0`: the whole row is inside or outside.
+    Flat,
+}
+
+/// Where one edge's function `r + k·s` changes sign along each sample row of a triangle,
+/// stepped from row to row exactly in integers (a Bresenham-style quotient and remainder:
+/// no division per row, no rounding).
+///
+/// `q` is the bound of the row: for a rising edge the first inside k (`ceil(-r / s)`), for a
+/// falling one the last (`floor(r / -s)`), for a flat edge `r` itself (inside when `>= 0`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct EdgeWalk {
+    pub(super) kind: EdgeKind,
+    pub(super) q: i64,
+    /// The remainder, in `0..den`: rising `rem = r + q·s`, falling `rem = r - q·|s|`.
+    rem: i64,
+    /// `|s|`.
+    den: i64,
+    /// The change of `q` and `rem` per row, from the row step `t` of the edge function, and
+    /// of `q` when `rem` wraps.
+    dq: i64,
+    dr: i64,
+    carry: i64,
+}
+
+impl EdgeWalk {
+    /// The edge `r + k·s` on the first row, `t` its change per row.
+    #[inline(always)]
+    pub(super) fn new(r: i64, s: i64, t: i64) -> Self {
+        match s.signum() {
+            1 => {
+                let ((q, rem), (dq, dr)) = (div_rem_floor(r, s), div_rem_floor(t, s));
+                EdgeWalk { kind: EdgeKind::Rising, q: -q, rem, den: s, dq: -dq, dr, carry: -1 }
+            }
+            -1 => {
+                let ((q, rem), (dq, dr)) = (div_rem_floor(r, -s), div_rem_floor(t, -s));
+                EdgeWalk { kind: EdgeKind::Falling, q, rem, den: -s, dq, dr, carry: 1 }
+            }
+            _ => EdgeWalk { kind: EdgeKind::Flat, q: r, rem: 0, den: 1, dq: t, dr: 0, carry: 0 },
+        }
+    }
+
+    /// Move to the next row.
+    #[inline]
+    pub(super) fn step(&mut self) {
+        // With t = d·den + dr (0 <= dr < den): r' = r + t moves the crossing by d samples
+        // (against the edge's direction when rising), plus one more when the remainder wraps.
+        self.q += self.dq;
+        self.rem += self.dr;
+        if self.rem >= self.den {
+            self.rem -= self.den;
+            self.q += self.carry;
+        }
+    }
+}
+
+/// `(a.div_euclid(b), a.rem_euclid(b))` for `b > 0`, with one hardware division (the two
+/// std calls were two).
+#[inline]
+pub(super) fn div_rem_floor(a: i64, b: i64) -> (i64, i64) {
+    let (q, r) = (a / b, a % b);
+    if r < 0 {
+        (q - 1, r + b)
+    } else {
+        (q, r)
     }
 }

@@ -47,6 +47,8 @@ impl Renderer {
         for (j, c) in centres.iter_mut().enumerate().take(nn) {
             *c = ((j % n) as f32 + 0.5, (j / n) as f32 + 0.5);
         }
+        // Scratch of `resolve_mixed`, set up once per frame rather than once per pixel.
+        let mut groups = [Group::default(); MAX_PIXEL_SAMPLES];
         for (py, row) in img.chunks_exact_mut(width * 3).enumerate() {
             // Pixels this row's samples may cover; the rest is background.
             let (mut lo, mut hi) = (width, 0usize);
@@ -66,28 +68,62 @@ impl Renderer {
                 out.copy_from_slice(&bg_px);
             }
             for (px, out) in (lo..hi).zip(middle.chunks_exact_mut(3)) {
-                // `ids` holds n x n: exactly n rows of n.
-                for (sy, dst) in ids.chunks_exact_mut(n).enumerate() {
-                    let base = (py * n + sy) * sw + px * n;
-                    match self.buffers.ids.get(base..base + n) {
-                        Some(src) => dst.copy_from_slice(src),
-                        None => dst.fill(EMPTY),
-                    }
-                }
-                // Never empty (checked above).
-                let Some((&first, rest)) = ids.split_first() else { continue };
-                let colour = if rest.iter().all(|&i| i == first) {
+                // The pixel's n rows of n samples, straight from the buffer (a copy only for
+                // the mixed pixels: `copy_from_slice` of n ids was a libc call per row).
+                let base = py * n * sw + px * n;
+                let first = self.buffers.ids.get(base).copied().unwrap_or(EMPTY);
+                let uniform = (0..n).all(|sy| {
+                    let row = base + sy * sw;
+                    self.buffers.ids.get(row..row + n).is_some_and(|r| r.iter().all(|&i| i == first))
+                });
+                let colour = if uniform {
                     if first == EMPTY {
                         out.copy_from_slice(&bg_px);
                         continue;
                     }
                     self.shade_id(first, (px * n) as f32 + half, (py * n) as f32 + half)
                 } else {
-                    self.resolve_mixed(ids, &centres, (px * n) as f32, (py * n) as f32, bg)
+                    // `ids` holds n x n: exactly n rows of n.
+                    for (sy, dst) in ids.chunks_exact_mut(n).enumerate() {
+                        let row = base + sy * sw;
+                        for (sx, d) in dst.iter_mut().enumerate() {
+                            *d = self.buffers.ids.get(row + sx).copied().unwrap_or(EMPTY);
+                        }
+                    }
+                    match self.continuous_pair(ids) {
+                        Some(lead) => self.shade_id(lead, (px * n) as f32 + half, (py * n) as f32 + half),
+                        None => self.resolve_mixed(ids, &centres, &mut groups, (px * n) as f32, (py * n) as f32, bg),
+                    }
                 };
                 out.copy_from_slice(&quantise(colour));
             }
         }
+    }
+
+    /// For a pixel whose samples (`ids`) all belong to two triangles of one continuous
+    /// surface (the usual mixed pixel inside a mesh), the one covering more samples (the
+    /// first in row-major order on a tie). [`Self::resolve_mixed`] shades such a pixel once,
+    /// with that triangle at the centroid of all its samples (the pixel centre: the sums of
+    /// sample centres are exact), weighted by the full count: the same colour, without its
+    /// group table and sort.
+    fn continuous_pair(&self, ids: &[u32]) -> Option<u32> {
+        let first = *ids.first()?;
+        let (mut other, mut n_first, mut n_other) = (EMPTY, 0u32, 0u32);
+        for &i in ids {
+            if i == first {
+                n_first += 1;
+            } else if i == EMPTY || (other != EMPTY && i != other) {
+                return None;
+            } else {
+                other = i;
+                n_other += 1;
+            }
+        }
+        if first == EMPTY || other == EMPTY {
+            return None;
+        }
+        let (a, b) = (self.buffers.tris.get(first as usize)?, self.buffers.tris.get(other as usize)?);
+        a.continues(b).then_some(if n_other > n_first { other } else { first })
     }
 
     /// The colour of a pixel whose samples (`ids`, row-major, centred at `centres` from the
@@ -97,25 +133,28 @@ impl Renderer {
         &self,
         ids: &[u32],
         centres: &[(f32, f32); MAX_PIXEL_SAMPLES],
+        groups: &mut [Group; MAX_PIXEL_SAMPLES],
         x0: f32,
         y0: f32,
         bg: Vec3A,
     ) -> Vec3A {
         // Distinct ids with their sample counts and sample-centre sums; at most one per sample,
-        // and there are at most MAX_PIXEL_SAMPLES samples (the zip with `centres`).
-        let mut groups = [Group::default(); MAX_PIXEL_SAMPLES];
+        // and there are at most MAX_PIXEL_SAMPLES samples (the zip with `centres`). Only the
+        // first `k` entries are this pixel's: each is reset when it is taken.
         let mut k = 0;
         for (&s, &(cx, cy)) in ids.iter().zip(centres) {
             let slot = match groups.iter().take(k).position(|g| g.id == s) {
                 Some(slot) => slot,
                 None => {
+                    if let Some(g) = groups.get_mut(k) {
+                        *g = Group { id: s, ..Group::default() };
+                    }
                     k += 1;
                     k - 1
                 }
             };
             // Always present: slot < k <= MAX_PIXEL_SAMPLES.
             let Some(g) = groups.get_mut(slot) else { break };
-            g.id = s;
             g.count += 1;
             g.sum.0 += cx;
             g.sum.1 += cy;
