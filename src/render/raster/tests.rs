@@ -93,16 +93,20 @@ fn top_left_rule_covers_shared_edges_exactly_once() {
     }
 }
 
-#[test]
-fn random_fans_have_no_cracks_or_overlaps() {
-    // Fans of triangles around random centres, vertices at arbitrary sub-sample positions.
-    let mut seed = 0x1234_5678u64;
-    let mut rnd = |m: i64| {
+/// A xorshift64 generator from `seed` (non-zero): each call gives a value in `0..m`.
+fn xorshift(mut seed: u64) -> impl FnMut(i64) -> i64 {
+    move |m: i64| {
         seed ^= seed << 13;
         seed ^= seed >> 7;
         seed ^= seed << 17;
         (seed % m as u64) as i64
-    };
+    }
+}
+
+#[test]
+fn random_fans_have_no_cracks_or_overlaps() {
+    // Fans of triangles around random centres, vertices at arbitrary sub-sample positions.
+    let mut rnd = xorshift(0x1234_5678u64);
     for _ in 0..50 {
         let (w, h) = (24usize, 24usize);
         let c = (8 * SUB + rnd(8 * SUB), 8 * SUB + rnd(8 * SUB));
@@ -137,13 +141,7 @@ fn random_fans_have_no_cracks_or_overlaps() {
 /// large triangles and triangles hanging over every side of the buffer.
 #[test]
 fn row_spans_match_the_per_sample_edge_test() {
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut rnd = |m: i64| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed % m as u64) as i64
-    };
+    let mut rnd = xorshift(0x2545_f491_4f6c_dd1du64);
     let (w, h) = (41usize, 33usize);
     let mut inside_total = 0;
     for round in 0..600 {
@@ -199,13 +197,7 @@ fn row_spans_match_the_per_sample_edge_test() {
 
 #[test]
 fn tile_occlusion_never_rejects_a_triangle_that_would_change_a_sample() {
-    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-    let mut rnd = |m: i64| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed % m as u64) as i64
-    };
+    let mut rnd = xorshift(0x9e37_79b9_7f4a_7c15u64);
     let (w, h) = (37usize, 29usize);
     let mut rejected = 0;
     for round in 0..40 {
