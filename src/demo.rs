@@ -297,7 +297,7 @@ pub fn run(opts: &DemoOptions, progress: Progress<'_>) -> Result<DemoReport, Dem
     let glb =
         skinned_glb_bytes(&avatar, &body, &frames.skin, &neutral_pose, &frames.faces, &frames.skeletons, &gltf_opts)?;
     crate::io::write_atomic(&out("expression.glb"), &glb)?;
-    let poses = frames.skinned_poses();
+    let poses = frames.into_skinned_poses();
     write_vrml_animation(&out("expression.wrl"), &avatar, &neutral_pose, &poses, &VrmlAnimOptions::default())?;
     report.steps.push(step(
         "export glTF 2.0 (skin, skeleton and face morph targets) and VRML97 (CoordinateInterpolator)",

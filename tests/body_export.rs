@@ -233,7 +233,7 @@ fn face_stream_on_a_body_turns_the_head_on_the_neck_in_the_vrml_export() {
     let frames =
         fba::render::play_body::body_frames(avatar, &stream, None, fba::animate::Interpolation::Linear, &mut |_, _| {})
             .unwrap();
-    let poses = frames.skinned_poses();
+    let poses = frames.into_skinned_poses();
     // The skinned poses are what the player draws: the body engine's own output, frame by frame.
     let mut engine =
         fba::animate::BodyEngine::new(avatar, body.clone(), Default::default(), fba::animate::Options::default())

@@ -115,7 +115,7 @@ pub fn run(args: &ExportArgs, limits: &super::limits::InputLimits) -> Result<(),
             let baps = crate::bap::BapSequence::new(seq.name.clone(), seq.frame_rate);
             let stream = BodyStream::face_only(body, &seq, &baps, args.body.conventions());
             body_frames(&avatar, &stream, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?
-                .skinned_poses()
+                .into_skinned_poses()
         }
         None => timed_poses(&avatar, &seq, args.fps, Interpolation::Linear, &mut |d, t| bar.update(d, t))?,
     };

@@ -238,19 +238,17 @@ pub fn body_frames(
 impl BodyFrames {
     /// The skinned poses (what [`play_body`] draws), one per frame: for exporters that bake
     /// vertex positions (the VRML CoordinateInterpolator export), so that a face stream's
-    /// head FAPs turn the head on the neck there too.
-    pub fn skinned_poses(&self) -> Vec<TimedPose> {
+    /// head FAPs turn the head on the neck there too. Each face pose is dropped once skinned,
+    /// so the frames are not held twice.
+    pub fn into_skinned_poses(self) -> Vec<TimedPose> {
+        let BodyFrames { faces, skeletons, skin } = self;
         let mut scratch = SkinScratch::default();
-        let mut out: Vec<TimedPose> = self
-            .faces
-            .iter()
-            .zip(&self.skeletons)
-            .map(|(face, skeleton)| {
-                let mut pose = Pose::default();
-                skin_pose(&self.skin, &face.pose, skeleton, &mut scratch, &mut pose);
-                TimedPose { time: face.time, pose }
-            })
-            .collect();
+        let mut out: Vec<TimedPose> = Vec::with_capacity(faces.len());
+        for (face, skeleton) in faces.into_iter().zip(&skeletons) {
+            let mut pose = Pose::default();
+            skin_pose(&skin, &face.pose, skeleton, &mut scratch, &mut pose);
+            out.push(TimedPose { time: face.time, pose });
+        }
         keep_increasing(&mut out);
         out
     }
