@@ -15,7 +15,7 @@
 //! region pass works on a compact copy of the region (its vertices renumbered 0..R, their
 //! positions and sums in two parallel arrays), so each corner costs one bounds check.
 
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 
 /// Cached triangle and vertex normals of one geometry.
 #[derive(Clone, Debug)]
@@ -175,13 +175,19 @@ impl NormalCache {
 
     #[inline]
     fn vertex_normal(&self, v: usize) -> Vec3A {
+        unit(self.vertex_sum(v))
+    }
+
+    /// `fixed[v]` plus the region triangles around `v`, in ascending order.
+    #[inline]
+    fn vertex_sum(&self, v: usize) -> Vec3A {
         let mut acc = self.fixed.get(v).copied().unwrap_or(Vec3A::ZERO);
         if let (Some(&a), Some(&b)) = (self.offsets.get(v), self.offsets.get(v + 1)) {
             for &t in self.incident.get(a as usize..b as usize).unwrap_or(&[]) {
                 acc += self.face.get(t as usize).copied().unwrap_or(Vec3A::ZERO);
             }
         }
-        unit(acc)
+        acc
     }
 
     fn next_stamp(&mut self) {
@@ -233,7 +239,19 @@ impl NormalCache {
                 }
             }
         }
-        for &v in changed.get(start..).unwrap_or(&[]) {
+        let recomputed = changed.get(start..).unwrap_or(&[]);
+        let mut four = recomputed.chunks_exact(4);
+        for v in &mut four {
+            if let &[v0, v1, v2, v3] = v {
+                let units = unit4([v0, v1, v2, v3].map(|v| self.vertex_sum(v as usize)));
+                for (&v, u) in [v0, v1, v2, v3].iter().zip(units) {
+                    if let Some(o) = self.normals.get_mut(v as usize) {
+                        *o = u;
+                    }
+                }
+            }
+        }
+        for &v in four.remainder() {
             let v = v as usize;
             let n = self.vertex_normal(v);
             if let Some(o) = self.normals.get_mut(v) {
@@ -282,7 +300,20 @@ impl NormalCache {
         for (t, f) in t2.remainder().iter().zip(f2.into_remainder()) {
             one(t, f);
         }
-        for (s, &v) in sum.iter().zip(verts.iter()) {
+        // Four normals per step: their square roots and divisions side by side.
+        let (s4, v4) = (sum.chunks_exact(4), verts.chunks_exact(4));
+        let (s_rest, v_rest) = (s4.remainder(), v4.remainder());
+        for (s, v) in s4.zip(v4) {
+            if let (&[s0, s1, s2, s3], &[v0, v1, v2, v3]) = (s, v) {
+                let units = unit4([s0, s1, s2, s3]);
+                for (&v, u) in [v0, v1, v2, v3].iter().zip(units) {
+                    if let Some(o) = normals.get_mut(v as usize) {
+                        *o = u;
+                    }
+                }
+            }
+        }
+        for (s, &v) in s_rest.iter().zip(v_rest) {
             if let Some(o) = normals.get_mut(v as usize) {
                 *o = unit(*s);
             }
@@ -304,6 +335,28 @@ fn unit(v: Vec3A) -> Vec3A {
     } else {
         Vec3A::Z
     }
+}
+
+/// [`unit`] of four vectors at once, bit for bit: the lanes hold the four vectors' x, y and
+/// z, so the squared lengths are summed in `dot`'s order ((x x + y y) + z z) and one square
+/// root and one division serve all four. `rcp > 0 && rcp < inf` is `unit`'s validity test
+/// (false for NaN).
+#[inline]
+fn unit4(v: [Vec3A; 4]) -> [Vec3A; 4] {
+    let [a, b, c, d] = v;
+    let x = Vec4::new(a.x, b.x, c.x, d.x);
+    let y = Vec4::new(a.y, b.y, c.y, d.y);
+    let z = Vec4::new(a.z, b.z, c.z, d.z);
+    let rcp = Vec4::ONE / Vec4::from_array((x * x + y * y + z * z).to_array().map(f32::sqrt));
+    let ok = (rcp.cmpgt(Vec4::ZERO) & rcp.cmplt(Vec4::INFINITY)).bitmask();
+    let r = rcp.to_array();
+    let mut out = [Vec3A::Z; 4];
+    for (k, ((o, &src), &rk)) in out.iter_mut().zip(&v).zip(&r).enumerate() {
+        if ok & (1 << k) != 0 {
+            *o = src * rk;
+        }
+    }
+    out
 }
 
 #[inline]
@@ -510,6 +563,17 @@ mod tests {
         for v in cases {
             let want = v.try_normalize().unwrap_or(Vec3A::Z);
             assert_eq!(unit(v).to_array().map(f32::to_bits), want.to_array().map(f32::to_bits), "{v}");
+        }
+        // The four-lane form gives the same bits in every lane, whatever its neighbours.
+        for (i, &v) in cases.iter().enumerate() {
+            for k in 0..4 {
+                let mut four = [cases[(i + 5) % cases.len()], Vec3A::NEG_Y, cases[(i + 7) % cases.len()], Vec3A::ONE];
+                four[k] = v;
+                let got = unit4(four);
+                for (g, &w) in got.iter().zip(&four) {
+                    assert_eq!(g.to_array().map(f32::to_bits), unit(w).to_array().map(f32::to_bits), "{w} in lane {k}");
+                }
+            }
         }
     }
 
