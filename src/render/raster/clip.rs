@@ -48,6 +48,17 @@ pub(super) fn outcode(c: Vec4) -> u8 {
     code
 }
 
+/// The sides of the viewport (not the guard band) a clip-space point lies beyond: bit 0
+/// `x > w`, 1 `x < -w`, 2 `y > w`, 3 `y < -w` (0 for NaN). A triangle whose three corners
+/// share a bit lies in that half-space of clip space as a whole (its points are convex
+/// combinations of the corners', whatever the sign of `w`), so it covers no sample centre:
+/// those are at least half a sample inside the picture, far more than the rounding of the
+/// projection.
+#[inline]
+pub(super) fn viewport_code(c: Vec4) -> u8 {
+    u8::from(c.x > c.w) | u8::from(c.x < -c.w) << 1 | u8::from(c.y > c.w) << 2 | u8::from(c.y < -c.w) << 3
+}
+
 /// A vertex on the sample grid: snapped position (1/`SUB` sample, y down), depth, 1/w.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct ScreenVert {

@@ -19,6 +19,7 @@ impl Renderer {
         let vp = self.view_proj;
         scratch.clip.clear();
         scratch.codes.clear();
+        scratch.off_screen.clear();
         scratch.screen.clear();
         for &p in &mesh.positions {
             let c = vp * p.extend(1.0);
@@ -33,24 +34,26 @@ impl Renderer {
             };
             scratch.clip.push(c);
             scratch.codes.push(code);
+            scratch.off_screen.push(viewport_code(c));
             scratch.screen.push(screen);
         }
-        // Normals across creases: one per corner from the current world positions (a mirroring
-        // instance transform turns the world winding around, hence the sign).
-        scratch.corner_normals.clear();
-        if let Some(table) = &info.crease {
-            scratch.world.clear();
-            scratch.world.extend(mesh.positions.iter().map(|&p| Vec3A::from(p)));
-            let sign = if mirrored { -1.0 } else { 1.0 };
-            table.corner_normals(
-                &scratch.world,
-                &info.triangles,
-                &mut scratch.crease,
-                |n| Vec3::from(n) * sign,
-                &mut scratch.corner_normals,
-            );
-        }
-        let corner_normals = &scratch.corner_normals;
+        // Normals across creases: one per corner from the current world positions, unless
+        // they are those of the last frame.
+        let corner_normals: &[[Vec3; 3]] = match &info.crease {
+            Some(table) => {
+                if scratch.creases.len() <= index {
+                    scratch.creases.resize_with(index + 1, CreaseCache::default);
+                }
+                match scratch.creases.get_mut(index) {
+                    Some(cache) => {
+                        cache.update(table, &info.triangles, mesh, mirrored, &mut scratch.world, &mut scratch.crease);
+                        &cache.normals
+                    }
+                    None => &[],
+                }
+            }
+            None => &[],
+        };
         // The corners of triangle `t`, with its per-corner normals across creases.
         let corners_of = |t: usize, &[v0, v1, v2]: &[u32; 3], [u0, u1, u2]: [Vec2; 3]| {
             let [c0, c1, c2] = [mesh_corner(mesh, v0, u0), mesh_corner(mesh, v1, u1), mesh_corner(mesh, v2, u2)];
@@ -78,6 +81,16 @@ impl Renderer {
                 continue;
             };
             if k0 & k1 & k2 != 0 {
+                continue;
+            }
+            // Beyond one side of the viewport (inside the guard band, or clipped against it):
+            // no sample centre can be inside, so no corner, deferral or setup is needed.
+            let (Some(&o0), Some(&o1), Some(&o2)) =
+                (scratch.off_screen.get(idx[0]), scratch.off_screen.get(idx[1]), scratch.off_screen.get(idx[2]))
+            else {
+                continue;
+            };
+            if o0 & o1 & o2 != 0 {
                 continue;
             }
             let corner_uv = uvs.and_then(|u| u.get(t)).copied().unwrap_or([Vec2::ZERO; 3]);

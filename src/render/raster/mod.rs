@@ -20,7 +20,8 @@
 //!
 //! Files, one sub-job each: this one holds the options and [`Renderer`] (set-up, camera,
 //! the frame loop); `draw` turns a posed mesh into triangles (vertex stage, culling, the
-//! deferred back faces); `clip` clips and projects them; `coverage` scan-converts them into
+//! deferred back faces); `crease` keeps the corner normals across creases between frames;
+//! `clip` clips and projects them; `coverage` scan-converts them into
 //! the sample buffer (top-left rule, tile occlusion); `resolve` box-filters the samples into
 //! pixels; `shade` is the lighting model.
 
@@ -37,6 +38,7 @@ use crate::face::{Avatar, Material, Pose};
 
 mod clip;
 mod coverage;
+mod crease;
 mod draw;
 mod resolve;
 mod shade;
@@ -45,6 +47,7 @@ mod tests;
 
 use clip::*;
 use coverage::*;
+use crease::*;
 use shade::*;
 
 /// Largest picture side.
@@ -198,12 +201,14 @@ struct Deferred {
 struct VertexScratch {
     clip: Vec<Vec4>,
     codes: Vec<u8>,
+    /// Per vertex, the sides of the viewport it lies beyond ([`viewport_code`]).
+    off_screen: Vec<u8>,
     screen: Vec<ScreenVert>,
     /// World positions in SIMD layout, for the crease normals.
     world: Vec<Vec3A>,
     crease: CreaseScratch,
-    /// Per-corner normals of the mesh being drawn when its geometry has creases.
-    corner_normals: Vec<[Vec3; 3]>,
+    /// Per mesh of the pose (by index), its corner normals when its geometry has creases.
+    creases: Vec<CreaseCache>,
 }
 
 /// What the renderer keeps of each geometry.
