@@ -23,7 +23,7 @@
 //! deferred back faces); `crease` keeps the corner normals across creases between frames;
 //! `clip` clips and projects them; `coverage` scan-converts them into
 //! the sample buffer (top-left rule, tile occlusion); `resolve` box-filters the samples into
-//! pixels; `shade` is the lighting model.
+//! pixels; `shade` is the lighting model, `shade4` the same on four pixels at once.
 
 use std::sync::Arc;
 
@@ -42,6 +42,7 @@ mod crease;
 mod draw;
 mod resolve;
 mod shade;
+mod shade4;
 #[cfg(test)]
 mod tests;
 
@@ -49,6 +50,7 @@ use clip::*;
 use coverage::*;
 use crease::*;
 use shade::*;
+use shade4::*;
 
 /// Largest picture side.
 pub const MAX_SIDE: u32 = 8192;
@@ -183,6 +185,8 @@ pub struct Renderer {
     scratch: VertexScratch,
     /// Back faces of two-sided meshes, drawn after every front face (see `render_into`).
     deferred: Vec<Deferred>,
+    /// One picture row of background pixels, copied where no triangle reached.
+    background_row: Vec<u8>,
 }
 
 /// A back-facing, unclipped triangle of a two-sided mesh waiting for the second pass.
@@ -286,7 +290,10 @@ impl Renderer {
             buffers: Buffers::default(),
             scratch: VertexScratch::default(),
             deferred: Vec::new(),
+            background_row: Vec::new(),
         };
+        let bg = quantise(Vec3A::from(r.options.background.clamp(Vec3::ZERO, Vec3::ONE)));
+        r.background_row = bg.repeat(r.options.width as usize);
         r.set_camera(camera);
         Ok(r)
     }

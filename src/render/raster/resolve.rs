@@ -30,7 +30,19 @@ impl Renderer {
     /// on a silhouette is shaded once per surface, at the centroid of that surface's samples,
     /// weighted by its sample count and mixed with the background.
     pub(super) fn resolve(&self, img: &mut RgbImage) {
-        let n = self.options.supersample as usize;
+        // The pixel loop is compiled for each factor, so the sample loops have fixed lengths
+        // (the constructor keeps `supersample` in 1..=MAX_SUPERSAMPLE).
+        match self.options.supersample {
+            1 => self.resolve_n::<1>(img),
+            2 => self.resolve_n::<2>(img),
+            3 => self.resolve_n::<3>(img),
+            _ => self.resolve_n::<4>(img),
+        }
+    }
+
+    /// [`Self::resolve`] with `N` x `N` samples per pixel.
+    fn resolve_n<const N: usize>(&self, img: &mut RgbImage) {
+        let n = N;
         let nn = n * n;
         let sw = self.buffers.sw;
         let bg = Vec3A::from(self.options.background.clamp(Vec3::ZERO, Vec3::ONE));
@@ -49,6 +61,7 @@ impl Renderer {
         }
         // Scratch of `resolve_mixed`, set up once per frame rather than once per pixel.
         let mut groups = [Group::default(); MAX_PIXEL_SAMPLES];
+        let mut batch = Batch::default();
         for (py, row) in img.chunks_exact_mut(width * 3).enumerate() {
             // Pixels this row's samples may cover; the rest is background.
             let (mut lo, mut hi) = (width, 0usize);
@@ -64,10 +77,14 @@ impl Renderer {
             let lo = lo.min(hi);
             let (left, rest) = row.split_at_mut(lo * 3);
             let (middle, right) = rest.split_at_mut((hi - lo) * 3);
-            for out in left.chunks_exact_mut(3).chain(right.chunks_exact_mut(3)) {
-                out.copy_from_slice(&bg_px);
+            for part in [left, right] {
+                match self.background_row.get(..part.len()) {
+                    Some(bg_row) => part.copy_from_slice(bg_row),
+                    None => part.chunks_exact_mut(3).for_each(|out| out.copy_from_slice(&bg_px)),
+                }
             }
-            for (px, out) in (lo..hi).zip(middle.chunks_exact_mut(3)) {
+            // Pixels shaded by one triangle wait in `batch` and are shaded four at a time.
+            for (slot, px) in (lo..hi).enumerate() {
                 // The pixel's n rows of n samples, straight from the buffer (a copy only for
                 // the mixed pixels: `copy_from_slice` of n ids was a libc call per row).
                 let base = py * n * sw + px * n;
@@ -76,12 +93,8 @@ impl Renderer {
                     let row = base + sy * sw;
                     self.buffers.ids.get(row..row + n).is_some_and(|r| r.iter().all(|&i| i == first))
                 });
-                let colour = if uniform {
-                    if first == EMPTY {
-                        out.copy_from_slice(&bg_px);
-                        continue;
-                    }
-                    self.shade_id(first, (px * n) as f32 + half, (py * n) as f32 + half)
+                let lead = if uniform {
+                    first
                 } else {
                     // `ids` holds n x n: exactly n rows of n.
                     for (sy, dst) in ids.chunks_exact_mut(n).enumerate() {
@@ -90,13 +103,23 @@ impl Renderer {
                             *d = self.buffers.ids.get(row + sx).copied().unwrap_or(EMPTY);
                         }
                     }
-                    match self.continuous_pair(ids) {
-                        Some(lead) => self.shade_id(lead, (px * n) as f32 + half, (py * n) as f32 + half),
-                        None => self.resolve_mixed(ids, &centres, &mut groups, (px * n) as f32, (py * n) as f32, bg),
-                    }
+                    self.continuous_pair(ids).unwrap_or(EMPTY)
                 };
-                out.copy_from_slice(&quantise(colour));
+                if lead != EMPTY {
+                    if batch.push(lead, (px * n) as f32 + half, (py * n) as f32 + half, slot) {
+                        self.flush(&mut batch, middle);
+                    }
+                    continue;
+                }
+                let Some(out) = middle.get_mut(slot * 3..slot * 3 + 3) else { continue };
+                if uniform {
+                    out.copy_from_slice(&bg_px);
+                } else {
+                    let colour = self.resolve_mixed(ids, &centres, &mut groups, (px * n) as f32, (py * n) as f32, bg);
+                    out.copy_from_slice(&quantise(colour));
+                }
             }
+            self.flush(&mut batch, middle);
         }
     }
 

@@ -94,7 +94,7 @@ fn top_left_rule_covers_shared_edges_exactly_once() {
 }
 
 /// A xorshift64 generator from `seed` (non-zero): each call gives a value in `0..m`.
-fn xorshift(mut seed: u64) -> impl FnMut(i64) -> i64 {
+pub(super) fn xorshift(mut seed: u64) -> impl FnMut(i64) -> i64 {
     move |m: i64| {
         seed ^= seed << 13;
         seed ^= seed >> 7;
