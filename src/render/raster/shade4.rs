@@ -155,9 +155,11 @@ impl Renderer {
         }
         batch.len = 0;
         // Unused lanes repeat the first pixel; their colours are dropped.
-        let pick = |a: &[u32; 4]| std::array::from_fn(|i| if i < len { a[i] } else { a[0] });
-        let pickf = |a: &[f32; 4]| std::array::from_fn(|i| if i < len { a[i] } else { a[0] });
-        let colours = self.shade4(pick(&batch.ids), pickf(&batch.xs), pickf(&batch.ys));
+        let (mut ids, mut xs, mut ys) = (batch.ids, batch.xs, batch.ys);
+        for ((id, x), y) in ids.iter_mut().zip(&mut xs).zip(&mut ys).skip(len) {
+            (*id, *x, *y) = (batch.ids[0], batch.xs[0], batch.ys[0]);
+        }
+        let colours = self.shade4(ids, xs, ys);
         for (colour, &slot) in colours.iter().zip(&batch.slots).take(len) {
             if let Some(out) = row.get_mut(slot * 3..slot * 3 + 3) {
                 out.copy_from_slice(&quantise(*colour));
@@ -165,15 +167,24 @@ impl Renderer {
         }
     }
 
+    /// [`Self::shade_id`] lane by lane.
+    fn shade_lanes(&self, ids: [u32; 4], xs: [f32; 4], ys: [f32; 4]) -> [Vec3A; 4] {
+        let mut out = [Vec3A::ZERO; 4];
+        for (o, ((&id, &x), &y)) in out.iter_mut().zip(ids.iter().zip(&xs).zip(&ys)) {
+            *o = self.shade_id(id, x, y);
+        }
+        out
+    }
+
     /// [`Self::shade_id`] of four (triangle, point) pairs, bit for bit.
     pub(super) fn shade4(&self, ids: [u32; 4], xs: [f32; 4], ys: [f32; 4]) -> [Vec3A; 4] {
         let tris = ids.map(|id| self.buffers.tris.get(id as usize));
         let (Some(t0), Some(t1), Some(t2), Some(t3)) = (tris[0], tris[1], tris[2], tris[3]) else {
-            return std::array::from_fn(|i| self.shade_id(ids[i], xs[i], ys[i]));
+            return self.shade_lanes(ids, xs, ys);
         };
         let mats = [t0, t1, t2, t3].map(|t| self.materials.get(t.meta.geometry as usize));
         let (Some(m0), Some(m1), Some(m2), Some(m3)) = (mats[0], mats[1], mats[2], mats[3]) else {
-            return std::array::from_fn(|i| self.shade_id(ids[i], xs[i], ys[i]));
+            return self.shade_lanes(ids, xs, ys);
         };
         let t = [t0, t1, t2, t3];
         let m = [m0, m1, m2, m3];
@@ -205,13 +216,17 @@ impl Renderer {
         let flip = mask(&t, |t| t.meta.two_sided) & nrm.dot(v).cmplt(Vec4::ZERO);
         nrm = V3x4::select(flip, nrm.neg(), nrm);
         let (b0, b1, b2) = (b[0].to_array(), b[1].to_array(), b[2].to_array());
-        let diffuse = V3x4::gather(std::array::from_fn(|i| match self.textures.get(t[i].meta.geometry as usize) {
-            Some(Some(tex)) => {
-                let [c0, c1, c2] = &t[i].corners;
-                tex.sample(c0.uv * b0[i] + c1.uv * b1[i] + c2.uv * b2[i]).into()
-            }
-            _ => m[i].diffuse,
-        }));
+        let mut diffuse = [Vec3A::ZERO; 4];
+        for ((d, (t, m)), ((b0, b1), b2)) in diffuse.iter_mut().zip(t.iter().zip(&m)).zip(b0.iter().zip(&b1).zip(&b2)) {
+            *d = match self.textures.get(t.meta.geometry as usize) {
+                Some(Some(tex)) => {
+                    let [c0, c1, c2] = &t.corners;
+                    tex.sample(c0.uv * *b0 + c1.uv * *b1 + c2.uv * *b2).into()
+                }
+                _ => m.diffuse,
+            };
+        }
+        let diffuse = V3x4::gather(diffuse);
         let emissive = V3x4::gather(m.map(|m| m.emissive));
         let mut c = emissive.add(V3x4::splat(self.ambient_light).mul(diffuse).scale(lanes(&m, |m| m.ambient)));
         let has_specular = mask(&m, |m| m.has_specular);
@@ -240,14 +255,13 @@ impl Renderer {
             if bits == 0 {
                 continue;
             }
-            let x = ndh.to_array();
-            let lobe = Vec4::from(std::array::from_fn::<f32, 4, _>(|i| {
+            let mut lobe = [0.0f32; 4];
+            for (i, ((l, m), x)) in lobe.iter_mut().zip(&m).zip(ndh.to_array()).enumerate() {
                 if bits & (1 << i) != 0 {
-                    m[i].lobe.eval(x[i])
-                } else {
-                    0.0
+                    *l = m.lobe.eval(x);
                 }
-            }));
+            }
+            let lobe = Vec4::from(lobe);
             c = V3x4::select(bright, c.add(ld.mul(specular).scale(lobe)), c);
         }
         c.scatter()
