@@ -311,3 +311,63 @@ fn hostile_poses_do_not_panic() {
     let img = r.render(&pose);
     assert_eq!(img.dimensions(), (32, 24));
 }
+
+/// `viewport_code` marks the sides beyond which a clip-space point lies (NaN: none).
+#[test]
+fn viewport_code_marks_each_side() {
+    let code = |x: f32, y: f32, w: f32| viewport_code(Vec4::new(x, y, 0.5, w));
+    assert_eq!(code(0.0, 0.0, 1.0), 0);
+    assert_eq!(code(1.0, -1.0, 1.0), 0, "on the edges is inside");
+    assert_eq!(code(2.0, 0.0, 1.0), 1);
+    assert_eq!(code(-2.0, 0.0, 1.0), 2);
+    assert_eq!(code(0.0, 2.0, 1.0), 4);
+    assert_eq!(code(0.0, -2.0, 1.0), 8);
+    assert_eq!(code(3.0, 3.0, 1.0), 5);
+    assert_eq!(code(f32::NAN, 0.0, 1.0), 0);
+}
+
+/// The renderer drops triangles whose corners share a `viewport_code` side before any set-up:
+/// such a triangle, rasterised anyway, covers no sample centre, even with corners a few
+/// millionths beyond the edge.
+#[test]
+fn triangles_beyond_one_viewport_side_cover_no_sample() {
+    let (sw, sh) = (40usize, 30usize);
+    let mut b = Buffers::default();
+    b.reset(sw, sh);
+    let mut rand = xorshift(0x0ff5_c7ee);
+    let coord = |rand: &mut dyn FnMut(i64) -> i64| match rand(3) {
+        // Just beyond an edge.
+        0 => (1.0 + rand(50) as f32 * 1e-6) * if rand(2) == 0 { 1.0 } else { -1.0 },
+        _ => (rand(2601) - 1300) as f32 / 1000.0,
+    };
+    let (mut tested, mut crossing) = (0, 0);
+    for _ in 0..40_000 {
+        let mut corner = || {
+            let w = 0.5 + rand(1000) as f32 / 400.0;
+            let (x, y) = (coord(&mut rand), coord(&mut rand));
+            Vec4::new(x * w, y * w, 0.5 * w, w)
+        };
+        let c = [corner(), corner(), corner()];
+        let (Some(s0), Some(s1), Some(s2)) = (
+            project(c[0], sw as f32, sh as f32),
+            project(c[1], sw as f32, sh as f32),
+            project(c[2], sw as f32, sh as f32),
+        ) else {
+            continue;
+        };
+        let area = orient(s0.x, s0.y, s1.x, s1.y, s2.x, s2.y);
+        if area == 0 {
+            continue;
+        }
+        let meta = TriMeta { geometry: 0, mesh: 0, source: 0, two_sided: true };
+        let covered = b.push_triangle([s0, s1, s2], area, [Corner::default(); 3], meta);
+        let codes = c.map(viewport_code);
+        if codes[0] & codes[1] & codes[2] != 0 {
+            tested += 1;
+            assert!(!covered, "{c:?} shares a side {codes:?} but covers a sample");
+        } else if covered && codes.iter().any(|&k| k != 0) {
+            crossing += 1;
+        }
+    }
+    assert!(tested > 1000 && crossing > 500, "{tested} beyond one side, {crossing} crossing an edge and drawn");
+}
