@@ -20,9 +20,10 @@
 //!
 //! Files, one sub-job each: this one holds the options and [`Renderer`] (set-up, camera,
 //! the frame loop); `draw` turns a posed mesh into triangles (vertex stage, culling, the
-//! deferred back faces); `clip` clips and projects them; `coverage` scan-converts them into
+//! deferred back faces); `crease` keeps the corner normals across creases between frames;
+//! `clip` clips and projects them; `coverage` scan-converts them into
 //! the sample buffer (top-left rule, tile occlusion); `resolve` box-filters the samples into
-//! pixels; `shade` is the lighting model.
+//! pixels; `shade` is the lighting model, `shade4` the same on four pixels at once.
 
 use std::sync::Arc;
 
@@ -37,15 +38,19 @@ use crate::face::{Avatar, Material, Pose};
 
 mod clip;
 mod coverage;
+mod crease;
 mod draw;
 mod resolve;
 mod shade;
+mod shade4;
 #[cfg(test)]
 mod tests;
 
 use clip::*;
 use coverage::*;
+use crease::*;
 use shade::*;
+use shade4::*;
 
 /// Largest picture side.
 pub const MAX_SIDE: u32 = 8192;
@@ -180,6 +185,8 @@ pub struct Renderer {
     scratch: VertexScratch,
     /// Back faces of two-sided meshes, drawn after every front face (see `render_into`).
     deferred: Vec<Deferred>,
+    /// One picture row of background pixels, copied where no triangle reached.
+    background_row: Vec<u8>,
 }
 
 /// A back-facing, unclipped triangle of a two-sided mesh waiting for the second pass.
@@ -198,12 +205,14 @@ struct Deferred {
 struct VertexScratch {
     clip: Vec<Vec4>,
     codes: Vec<u8>,
+    /// Per vertex, the sides of the viewport it lies beyond ([`viewport_code`]).
+    off_screen: Vec<u8>,
     screen: Vec<ScreenVert>,
     /// World positions in SIMD layout, for the crease normals.
     world: Vec<Vec3A>,
     crease: CreaseScratch,
-    /// Per-corner normals of the mesh being drawn when its geometry has creases.
-    corner_normals: Vec<[Vec3; 3]>,
+    /// Per mesh of the pose (by index), its corner normals when its geometry has creases.
+    creases: Vec<CreaseCache>,
 }
 
 /// What the renderer keeps of each geometry.
@@ -281,7 +290,10 @@ impl Renderer {
             buffers: Buffers::default(),
             scratch: VertexScratch::default(),
             deferred: Vec::new(),
+            background_row: Vec::new(),
         };
+        let bg = quantise(Vec3A::from(r.options.background.clamp(Vec3::ZERO, Vec3::ONE)));
+        r.background_row = bg.repeat(r.options.width as usize);
         r.set_camera(camera);
         Ok(r)
     }
