@@ -18,6 +18,7 @@
 
 pub mod canonical;
 pub mod chin;
+pub mod contour;
 pub mod detect;
 pub mod eval;
 pub mod faps;
@@ -26,6 +27,7 @@ pub mod gaze;
 pub mod geometry;
 pub mod inputs;
 pub mod iris;
+pub mod lips;
 pub mod mesh;
 pub mod model;
 pub mod mouth;

@@ -20,8 +20,10 @@ use glam::{Affine2, Mat2, Vec2};
 use image::RgbImage;
 
 use super::canonical::RIGID_POINTS;
-use super::chin::{contour_shift, ChinOptions};
+use super::chin::ChinOptions;
+use super::contour::{contour_shift, ContourOptions};
 use super::geometry::fit_similarity;
+use super::lips::LipOptions;
 use super::mouth::{extent, MouthOptions};
 use super::points::FeaturePoints;
 use crate::fap::tables::{fp, FeaturePointId};
@@ -74,6 +76,9 @@ pub struct RefineOptions {
     /// ([`super::chin`]), unless the head nods ([`ChinOptions::max_nod`]); None: the
     /// landmark's chin.
     pub chin: Option<ChinOptions>,
+    /// Move the outer mid lips (8.1, 8.2) along the face's vertical by the motion of the lips'
+    /// outer contours ([`super::lips`]), unless the head nods; None: the landmarks' mid lips.
+    pub lips: Option<LipOptions>,
     /// Measure the chin's contour through a map fitted to the registration's rigid points
     /// tracked by patch (the landmarks of the eye corners and the nose move when the jaw
     /// opens); false: through the registration of the located points.
@@ -96,6 +101,7 @@ impl Default for RefineOptions {
             corner_search_over_mouth: 0.3,
             mouth_extent: Some(MouthOptions::default()),
             chin: Some(ChinOptions::default()),
+            lips: Some(LipOptions::default()),
             chin_tracked_registration: true,
             rigid_min_correlation: 0.95,
         }
@@ -503,20 +509,8 @@ pub fn refine_points(
     if let Some(m) = &opts.mouth_extent {
         along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
     }
-    if let Some(c) = &opts.chin {
-        chin(
-            neutral_pyramid,
-            neutral,
-            current_pyramid,
-            current,
-            forward,
-            linear,
-            radius,
-            c,
-            opts,
-            &mut out,
-            &mut report,
-        );
+    if opts.chin.is_some() || opts.lips.is_some() {
+        contours(neutral_pyramid, neutral, current_pyramid, current, forward, linear, radius, opts, &mut out, &mut report);
     }
     (out, report)
 }
@@ -568,12 +562,14 @@ fn tracked_forward(
     Some((m, nod))
 }
 
-/// Move the chin of `out` along the face's vertical to where its lower contour moved
-/// ([`super::chin::contour_shift`], measured through `through`), keeping its registered
-/// position across. `forward` is the registration's own map (neutral onto current), through
-/// which the FAPs will read the chin: the chin is placed so that it reads the contour's motion.
+/// Move the chin (2.1) and the outer mid lips (8.1, 8.2) of `out` along the face's vertical
+/// to where their contours moved ([`super::contour::contour_shift`], measured through the map
+/// fitted to the tracked rigid points, or `forward` without it), keeping their registered
+/// positions across. `forward` is the registration's own map (neutral onto current), through
+/// which the FAPs will read the points: each is placed so that it reads its contour's motion.
+/// While the tracked points show a nod beyond a feature's `max_nod`, its landmark stays.
 #[allow(clippy::too_many_arguments)]
-fn chin(
+fn contours(
     neutral_pyramid: &Pyramid,
     neutral: &FeaturePoints,
     current_pyramid: &Pyramid,
@@ -581,13 +577,10 @@ fn chin(
     forward: Affine2,
     linear: Mat2,
     radius: f32,
-    opts: &ChinOptions,
     refine: &RefineOptions,
     out: &mut FeaturePoints,
     report: &mut RefineReport,
 ) {
-    let id = fp(2, 1);
-    let (Some(p), Some(q)) = (neutral.get(id), out.get(id)) else { return };
     let (Some(l), Some(r)) = (neutral.get(fp(3, 7)), neutral.get(fp(3, 8))) else { return };
     let (Some(gn), Some(gc)) = (neutral_pyramid.0.first(), current_pyramid.0.first()) else { return };
     let Some(eyes) = (l - r).try_normalize() else { return };
@@ -596,29 +589,41 @@ fn chin(
     let down = if down.y < 0.0 { -down } else { down };
     let (Some(a), Some(b)) = (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) else { return };
     let mouth = a.distance(b);
-    let mut through = forward;
+    let mut features: Vec<(FeaturePointId, ContourOptions, f32)> = Vec::new();
+    if let Some(c) = &refine.chin {
+        features.push((fp(2, 1), c.contour, c.max_nod));
+    }
+    if let Some(m) = &refine.lips {
+        features.push((fp(8, 1), m.upper, m.max_nod));
+        features.push((fp(8, 2), m.lower, m.max_nod));
+    }
+    let (mut through, mut nod) = (forward, None);
     if refine.chin_tracked_registration {
         let tracked = tracked_forward(neutral_pyramid, neutral, current_pyramid, current, linear, radius, down, refine);
-        if let Some((m, nod)) = tracked {
+        if let Some((m, n)) = tracked {
             let eyes = neutral.get(fp(3, 11)).zip(neutral.get(fp(3, 12))).map(|(a, b)| a.distance(b));
-            if let (Some(nod), Some(eyes)) = (nod, eyes) {
-                if nod.abs() > opts.max_nod * eyes {
-                    report.kept.push((id, format!("the head nods ({nod:.2} px): the chin moves against the face")));
-                    return;
-                }
-            }
+            nod = n.zip(eyes);
             through = m;
         }
     }
-    let Some((shift, _)) = contour_shift(gn, gc, p, down, mouth, through, opts) else {
-        report.kept.push((id, "chin contour not seen or not matched".into()));
-        return;
-    };
-    let registered = forward.inverse().transform_point2(q);
-    let across = (registered - p).dot(down.perp());
-    let target = p + down * shift + down.perp() * across;
-    out.set(id, forward.transform_point2(target));
-    report.tracked.push(id);
+    let back = forward.inverse();
+    for (id, contour, max_nod) in features {
+        let (Some(p), Some(q)) = (neutral.get(id), out.get(id)) else { continue };
+        if let Some((n, eyes)) = nod {
+            if n.abs() > max_nod * eyes {
+                report.kept.push((id, format!("the head nods ({n:.2} px): the contour moves against the face")));
+                continue;
+            }
+        }
+        let Some((shift, _)) = contour_shift(gn, gc, p, down, mouth, through, &contour) else {
+            report.kept.push((id, "contour not seen or not matched".into()));
+            continue;
+        };
+        let across = (back.transform_point2(q) - p).dot(down.perp());
+        let target = p + down * shift + down.perp() * across;
+        out.set(id, forward.transform_point2(target));
+        report.tracked.push(id);
+    }
 }
 
 /// Smallest motion along the mouth (pixels) of a lip corner, as located or tracked, whose
@@ -794,6 +799,7 @@ mod tests {
         current.set(chin, Vec2::new(100.5, 102.0));
         let opts = RefineOptions {
             chin: Some(ChinOptions::default()),
+            lips: None,
             chin_tracked_registration: false,
             mouth_extent: None,
             ..RefineOptions::default()
