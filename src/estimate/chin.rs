@@ -37,6 +37,7 @@ impl ContourOptions {
         down: 0.3,
         min_correlation: 0.9,
         min_fall: 2.0,
+        rise: false,
     };
 }
 

@@ -31,6 +31,9 @@ pub struct ContourOptions {
     /// Smallest luma fall per pixel (0..255) across the neutral contour: a feature without a
     /// visible contour gets no measurement.
     pub min_fall: f32,
+    /// Look for the steepest rise (darker above, bright below: the lower lid's skin under the
+    /// eye) instead of the steepest fall; [`ContourOptions::min_fall`] then bounds the rise.
+    pub rise: bool,
 }
 
 /// A luma profile along `down` from `start`, `n` samples 1 px (neutral frame) apart, each the
@@ -70,7 +73,7 @@ fn ncc(a: &[f32], b: &[f32]) -> Option<f32> {
 
 /// How far (neutral-frame pixels, + down the face) a contour moved from the neutral picture
 /// `gn` to the current one `gc`, and the match's correlation. The contour is the steepest
-/// fall (bright above, darker below) of the neutral profile within
+/// fall (bright above, darker below; or rise, [`ContourOptions::rise`]) of the neutral profile within
 /// [`ContourOptions::above`] / [`ContourOptions::below`] of `anchor` (the neutral landmark),
 /// `down` the neutral face's downward unit vector, `width` the neutral mouth width,
 /// `forward` the map from the neutral picture onto the current one. None when the neutral
@@ -97,7 +100,7 @@ pub fn contour_shift(
     let neutral = profile(gn, Affine2::IDENTITY, top, down, above + below + 1, half_band)?;
     let (mut edge, mut fall) = (0usize, 0.0f32);
     for t in 1..neutral.len().saturating_sub(1) {
-        let f = 0.5 * (neutral.get(t - 1)? - neutral.get(t + 1)?);
+        let f = 0.5 * (neutral.get(t - 1)? - neutral.get(t + 1)?) * if opts.rise { -1.0 } else { 1.0 };
         if f > fall {
             (edge, fall) = (t, f);
         }

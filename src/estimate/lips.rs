@@ -36,6 +36,7 @@ impl ContourOptions {
         down: 0.1,
         min_correlation: 0.9,
         min_fall: 2.0,
+        rise: false,
     };
     /// The lower lip's outer contour: looked for from 0.05 above to 0.12 below 8.2, moving 0.15
     /// up to 0.35 down (the jaw opens it as far as the chin).
@@ -48,6 +49,7 @@ impl ContourOptions {
         down: 0.35,
         min_correlation: 0.9,
         min_fall: 2.0,
+        rise: false,
     };
 }
 

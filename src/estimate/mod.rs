@@ -27,6 +27,7 @@ pub mod gaze;
 pub mod geometry;
 pub mod inputs;
 pub mod iris;
+pub mod lids;
 pub mod lips;
 pub mod mesh;
 pub mod model;

@@ -23,6 +23,7 @@ use super::canonical::RIGID_POINTS;
 use super::chin::ChinOptions;
 use super::contour::{contour_shift, ContourOptions};
 use super::geometry::fit_similarity;
+use super::lids::LidOptions;
 use super::lips::LipOptions;
 use super::mouth::{extent, MouthOptions};
 use super::points::FeaturePoints;
@@ -79,6 +80,9 @@ pub struct RefineOptions {
     /// Move the outer mid lips (8.1, 8.2) along the face's vertical by the motion of the lips'
     /// outer contours ([`super::lips`]), unless the head nods; None: the landmarks' mid lips.
     pub lips: Option<LipOptions>,
+    /// Move the lower lids (3.3, 3.4) along the face's vertical by the motion of their edges
+    /// ([`super::lids`]); None: the located lids.
+    pub lids: Option<LidOptions>,
     /// Measure the chin's contour through a map fitted to the registration's rigid points
     /// tracked by patch (the landmarks of the eye corners and the nose move when the jaw
     /// opens); false: through the registration of the located points.
@@ -102,6 +106,7 @@ impl Default for RefineOptions {
             mouth_extent: Some(MouthOptions::default()),
             chin: Some(ChinOptions::default()),
             lips: Some(LipOptions::default()),
+            lids: Some(LidOptions::default()),
             chin_tracked_registration: true,
             rigid_min_correlation: 0.95,
         }
@@ -509,7 +514,7 @@ pub fn refine_points(
     if let Some(m) = &opts.mouth_extent {
         along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
     }
-    if opts.chin.is_some() || opts.lips.is_some() {
+    if opts.chin.is_some() || opts.lips.is_some() || opts.lids.is_some() {
         contours(neutral_pyramid, neutral, current_pyramid, current, forward, linear, radius, opts, &mut out, &mut report);
     }
     (out, report)
@@ -562,7 +567,7 @@ fn tracked_forward(
     Some((m, nod))
 }
 
-/// Move the chin (2.1) and the outer mid lips (8.1, 8.2) of `out` along the face's vertical
+/// Move the chin (2.1), the outer mid lips (8.1, 8.2) and the lower lids (3.3, 3.4) of `out` along the face's vertical
 /// to where their contours moved ([`super::contour::contour_shift`], measured through the map
 /// fitted to the tracked rigid points, or `forward` without it), keeping their registered
 /// positions across. `forward` is the registration's own map (neutral onto current), through
@@ -596,6 +601,11 @@ fn contours(
     if let Some(m) = &refine.lips {
         features.push((fp(8, 1), m.upper, m.max_nod));
         features.push((fp(8, 2), m.lower, m.max_nod));
+    }
+    // The lids lie at the eye corners' depth: a nod moves them with the corners.
+    if let Some(m) = &refine.lids {
+        features.push((fp(3, 3), m.lower, f32::INFINITY));
+        features.push((fp(3, 4), m.lower, f32::INFINITY));
     }
     let (mut through, mut nod) = (forward, None);
     if refine.chin_tracked_registration {
@@ -800,6 +810,7 @@ mod tests {
         let opts = RefineOptions {
             chin: Some(ChinOptions::default()),
             lips: None,
+            lids: None,
             chin_tracked_registration: false,
             mouth_extent: None,
             ..RefineOptions::default()
