@@ -50,18 +50,21 @@ fn builtin_set_keeps_its_floor() {
     // Before issue 18's fixes: 16 within, 68 spurious (gaze 48, eyelids 0 of 8 within); the lip
     // corners by correlation search (22 Dec 2026): 18 -> 22 within, stretch / squeeze 0 -> 4.
     // The chin by its lower contour (`estimate::chin`): 22 -> 25 within, 27 -> 24 spurious, the
-    // jaw 0 -> 2 of 2 within.
+    // jaw 0 -> 2 of 2 within. The mid lips and the lower lids by their contours
+    // (`estimate::lips`, `estimate::lids`, 22 Dec 2026, session 12): 24 -> 19 spurious (the jaw
+    // cases' raise_b_midlip_o gone), raise_bottom_lip 0.72 -> 0.85.
     check(
         &r,
         25,
-        24,
+        19,
         &[
             ("gaze", 4, 0),
-            ("eyelids", 4, 9),
+            ("eyelids", 4, 7),
             ("head", 5, 5),
             ("lip corner raise", 5, 2),
             ("lip stretch/squeeze", 4, 0),
             ("jaw", 2, 3),
+            ("outer lips", 1, 2),
         ],
     );
 }
@@ -88,19 +91,28 @@ fn human_builtin_set_keeps_its_floor() {
     // contour (`estimate::chin`): open_jaw 0.39 -> 0.52 and 17 -> 18 spurious, the one more being
     // smile_brows' raise_b_lip_rm_o at 123 (dead band 120): the landmarks' lower lip reads 3 px
     // up there, and the chin, now read 0.09 px down instead of 4.4 px up (oracle 0.02), adds
-    // its 3 units to the lip measured relative to it.
+    // its 3 units to the lip measured relative to it. The mid lips and the lower lids by their
+    // contours (`estimate::lips`, `estimate::lids`, session 12): 32 -> 36 within, 18 -> 12
+    // spurious (outer lips 0 -> 2 of 2, eyelids 5 -> 7 of 8 within and 7 -> 1 spurious).
     check(
         &r,
-        32,
-        18,
-        &[("brows raise", 9, 0), ("brows squeeze", 2, 0), ("eyelids", 5, 7), ("lip stretch/squeeze", 6, 0)],
+        36,
+        12,
+        &[
+            ("brows raise", 9, 0),
+            ("brows squeeze", 2, 0),
+            ("eyelids", 7, 1),
+            ("lip stretch/squeeze", 6, 0),
+            ("outer lips", 2, 1),
+        ],
     );
 }
 
 #[test]
 fn human_heldout_set_keeps_its_floor() {
     let r = run_on(HUMAN, &heldout(), &EvalOptions::default());
-    check(&r, 18, 12, &[]);
+    // 12 -> 10 spurious with the lower lids by their edges (`estimate::lids`, session 12).
+    check(&r, 18, 10, &[]);
 }
 
 /// The expression groups the oracle's points carry (it has no iris and no head pose).

@@ -188,4 +188,48 @@ mod tests {
         );
         assert_eq!(r, None);
     }
+
+    #[test]
+    fn a_match_at_the_end_of_the_range_is_no_peak() {
+        // CHIN lets the contour move 0.3 x 80 = 24 px down: at 20 px it is measured, at 25 px
+        // the best match is the range's last shift (1 px short), which is refused.
+        let a = chin(110.0);
+        let at = |edge: f32| {
+            contour_shift(
+                &a,
+                &chin(edge),
+                Vec2::new(100.0, 100.0),
+                Vec2::Y,
+                80.0,
+                Affine2::IDENTITY,
+                &ContourOptions::CHIN,
+            )
+        };
+        let (s, _) = at(130.0).unwrap();
+        assert!((s - 20.0).abs() < 0.6, "{s}");
+        assert_eq!(at(135.0), None);
+    }
+
+    #[test]
+    fn a_rise_is_followed_when_asked() {
+        // Darker above, bright below (a lower lid's skin under the eye), the edge 4 px higher.
+        let lid = |edge: f32| {
+            let g = chin(edge);
+            let img = image::RgbImage::from_fn(200, 200, |x, y| {
+                let v = 255.0 - g.sample(Vec2::new(x as f32, y as f32)).unwrap_or(0.0);
+                image::Rgb([v as u8; 3])
+            });
+            Grey::from_rgb(&img)
+        };
+        let rise = ContourOptions { rise: true, ..ContourOptions::CHIN };
+        let (s, c) =
+            contour_shift(&lid(110.0), &lid(106.0), Vec2::new(100.0, 105.0), Vec2::Y, 80.0, Affine2::IDENTITY, &rise)
+                .unwrap();
+        assert!((s + 4.0).abs() < 0.6 && c > 0.95, "{s} {c}");
+        // Looked for as a fall, the same edge is not there (the ramps fall by 0.3 a pixel).
+        let fall = ContourOptions { rise: false, ..rise };
+        let r =
+            contour_shift(&lid(110.0), &lid(106.0), Vec2::new(100.0, 105.0), Vec2::Y, 80.0, Affine2::IDENTITY, &fall);
+        assert_eq!(r, None);
+    }
 }

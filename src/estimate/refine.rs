@@ -515,7 +515,18 @@ pub fn refine_points(
         along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
     }
     if opts.chin.is_some() || opts.lips.is_some() || opts.lids.is_some() {
-        contours(neutral_pyramid, neutral, current_pyramid, current, forward, linear, radius, opts, &mut out, &mut report);
+        contours(
+            neutral_pyramid,
+            neutral,
+            current_pyramid,
+            current,
+            forward,
+            linear,
+            radius,
+            opts,
+            &mut out,
+            &mut report,
+        );
     }
     (out, report)
 }
@@ -822,6 +833,61 @@ mod tests {
         let off = RefineOptions { chin: None, ..opts };
         let (out, _) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &off);
         assert_eq!(out.get(chin), Some(Vec2::new(100.5, 102.0)));
+    }
+
+    /// Skin (200) above the upper lip (100, from `top` to the mouth line at 120-122), the lower
+    /// lip (140) below it to `bottom`, a shaded edge (90, 4 px) under it, skin below.
+    fn lips_picture(top: f32, bottom: f32) -> RgbImage {
+        RgbImage::from_fn(200, 200, |_, y| {
+            let y = y as f32;
+            let v = match y {
+                y if y < top => 200,
+                y if y < 120.0 => 100,
+                y if y < 122.0 => 40,
+                y if y < bottom => 140,
+                y if y < bottom + 4.0 => 90,
+                _ => 200,
+            };
+            image::Rgb([v; 3])
+        })
+    }
+
+    #[test]
+    fn the_mid_lips_follow_their_contours() {
+        // The upper lip's contour 4 px lower, the lower lip's 3 px lower.
+        let (a, b) = (Pyramid::new(&lips_picture(104.0, 136.0), 3), Pyramid::new(&lips_picture(108.0, 139.0), 3));
+        let (top, bottom) = (fp(8, 1), fp(8, 2));
+        let neutral = points(&[
+            (fp(3, 7), Vec2::new(140.0, 30.0)),
+            (fp(3, 8), Vec2::new(60.0, 30.0)),
+            (fp(3, 11), Vec2::new(115.0, 30.0)),
+            (fp(3, 12), Vec2::new(85.0, 30.0)),
+            (fp(8, 3), Vec2::new(140.0, 121.0)),
+            (fp(8, 4), Vec2::new(60.0, 121.0)),
+            (top, Vec2::new(100.0, 105.0)),
+            (bottom, Vec2::new(100.0, 133.0)),
+        ]);
+        // The landmark model saw neither move.
+        let mut current = neutral.clone();
+        current.set(top, Vec2::new(100.4, 105.0));
+        let opts = RefineOptions {
+            chin: None,
+            lips: Some(LipOptions::default()),
+            lids: None,
+            chin_tracked_registration: false,
+            mouth_extent: None,
+            corner_search_over_mouth: 0.0,
+            ..RefineOptions::default()
+        };
+        let (out, report) = refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &opts);
+        let (t, m) = (out.get(top).unwrap(), out.get(bottom).unwrap());
+        assert!((t.y - 109.0).abs() < 0.6 && (t.x - 100.4).abs() < 0.01, "{t} {report:?}");
+        assert!((m.y - 136.0).abs() < 0.6 && (m.x - 100.0).abs() < 0.01, "{m} {report:?}");
+        // Without the option the landmarks stay.
+        let (out, _) =
+            refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions { lips: None, ..opts });
+        assert_eq!(out.get(top), Some(Vec2::new(100.4, 105.0)));
+        assert_eq!(out.get(bottom), Some(Vec2::new(100.0, 133.0)));
     }
 
     #[test]
