@@ -147,6 +147,8 @@ struct Scratch {
     /// Crease tables per geometry, built on the first [`Engine::corner_normals`] call.
     crease: Vec<Option<CreaseTable>>,
     crease_scratch: CreaseScratch,
+    /// Per geometry, the instance its changes are written into directly this frame.
+    direct: Vec<Option<usize>>,
     pose: Pose,
 }
 
@@ -384,6 +386,7 @@ impl Engine {
             memory: StreamMemory::new(options.high_level, options.init_face),
             crease: vec![None; avatar.geometries.len()],
             crease_scratch: CreaseScratch::default(),
+            direct: Vec::new(),
             pose,
         };
         Ok(Engine { rig: Arc::new(rig), scratch })
@@ -493,9 +496,48 @@ impl Engine {
             }
             accumulate(&mut g.acc, &mut g.priority, (&d.local, cum, slope), seg.offset, stamp, mode);
         }
+        drives_into(rig, state, &mut sc.drives);
+        hand_off(rig, &mut sc.drives, &mut sc.handed);
+        if !rig.nodes.is_empty() {
+            transform::driven_local_matrices_into(
+                &rig.nodes,
+                &sc.drives,
+                rig.options.transform_mode,
+                rig.options.scale_reading,
+                &mut sc.xf,
+                &mut sc.locals,
+            );
+            transform::world_matrices_into(&rig.nodes, &sc.locals, &rig.order, &mut sc.world);
+        }
+        // A geometry whose instance stays in its parent's frame (world matrix the identity, now
+        // and when last written) writes its moved vertices and normals into that instance's
+        // pose as it computes them; the instance loop below skips it.
+        sc.direct.clear();
+        sc.direct.resize(sc.geoms.len(), None);
+        for (i, &(gi, parent)) in rig.instances.iter().enumerate() {
+            let m = parent.and_then(|p| sc.world.get(p).copied()).unwrap_or(Mat4::IDENTITY);
+            let (Some(g), Some(out), Some(Some((w, _))), Some(slot)) =
+                (sc.geoms.get(gi), sc.pose.meshes.get(i), sc.worlds.get(i), sc.direct.get_mut(gi))
+            else {
+                continue;
+            };
+            if slot.is_none()
+                && m == Mat4::IDENTITY
+                && *w == m
+                && out.positions.len() == g.pos.len()
+                && out.normals.len() == g.pos.len()
+            {
+                *slot = Some(i);
+            }
+        }
         for (gi, g) in sc.geoms.iter_mut().enumerate() {
             g.dirty_len = 0;
             g.changed.clear();
+            let direct = sc.direct.get(gi).copied().flatten().and_then(|i| sc.pose.meshes.get_mut(i));
+            let (out_pos, out_normals): (&mut [Vec3], &mut [Vec3]) = match direct {
+                Some(o) => (&mut o.positions, &mut o.normals),
+                None => (&mut [], &mut []),
+            };
             let (Some(true), Some(movable), Some(neutral)) =
                 (rig.deformable.get(gi), rig.movable.get(gi), rig.movable_neutral.get(gi))
             else {
@@ -516,6 +558,9 @@ impl Engine {
                         if moved {
                             *p = q;
                         }
+                        if let Some(o) = out_pos.get_mut(v as usize) {
+                            *o = (*p).into();
+                        }
                         if let Some(d) = dirty.get_mut(len) {
                             *d = v;
                         }
@@ -525,22 +570,16 @@ impl Engine {
                 *dirty_len = len;
             }
             *was_active = std::mem::take(active);
-            normals.update(pos, dirty.get(..*dirty_len).unwrap_or(&[]), changed);
-        }
-        drives_into(rig, state, &mut sc.drives);
-        hand_off(rig, &mut sc.drives, &mut sc.handed);
-        if !rig.nodes.is_empty() {
-            transform::driven_local_matrices_into(
-                &rig.nodes,
-                &sc.drives,
-                rig.options.transform_mode,
-                rig.options.scale_reading,
-                &mut sc.xf,
-                &mut sc.locals,
-            );
-            transform::world_matrices_into(&rig.nodes, &sc.locals, &rig.order, &mut sc.world);
+            normals.update_with(pos, dirty.get(..*dirty_len).unwrap_or(&[]), changed, |v, n| {
+                if let Some(o) = out_normals.get_mut(v as usize) {
+                    *o = n.into();
+                }
+            });
         }
         for (i, &(gi, parent)) in rig.instances.iter().enumerate() {
+            if sc.direct.get(gi) == Some(&Some(i)) {
+                continue;
+            }
             let m = parent.and_then(|p| sc.world.get(p).copied()).unwrap_or(Mat4::IDENTITY);
             let (Some(g), Some(out), Some(last)) = (sc.geoms.get(gi), sc.pose.meshes.get_mut(i), sc.worlds.get_mut(i))
             else {

@@ -203,11 +203,23 @@ impl NormalCache {
     /// normal was recomputed onto `changed`. Dirty vertices outside the region
     /// ([`NormalCache::set_region`]) do not change any normal.
     pub fn update(&mut self, positions: &[Vec3A], dirty: &[u32], changed: &mut Vec<u32>) {
+        self.update_with(positions, dirty, changed, |_, _| {});
+    }
+
+    /// [`NormalCache::update`], also handing each recomputed normal to `sink(vertex, normal)`
+    /// as it is stored (the engine writes them into the pose this way).
+    pub fn update_with(
+        &mut self,
+        positions: &[Vec3A],
+        dirty: &[u32],
+        changed: &mut Vec<u32>,
+        mut sink: impl FnMut(u32, Vec3A),
+    ) {
         if dirty.is_empty() {
             return;
         }
         if dirty.len().saturating_mul(REGION_PASS_DENOMINATOR) > self.verts.len() {
-            self.region_pass(positions);
+            self.region_pass(positions, &mut sink);
             changed.extend_from_slice(&self.verts);
             return;
         }
@@ -247,15 +259,16 @@ impl NormalCache {
                 for (&v, u) in [v0, v1, v2, v3].iter().zip(units) {
                     if let Some(o) = self.normals.get_mut(v as usize) {
                         *o = u;
+                        sink(v, u);
                     }
                 }
             }
         }
         for &v in four.remainder() {
-            let v = v as usize;
-            let n = self.vertex_normal(v);
-            if let Some(o) = self.normals.get_mut(v) {
+            let n = self.vertex_normal(v as usize);
+            if let Some(o) = self.normals.get_mut(v as usize) {
                 *o = n;
+                sink(v, n);
             }
         }
     }
@@ -263,7 +276,7 @@ impl NormalCache {
     /// Every region triangle, scattered in ascending order onto `fixed`, then normalised:
     /// the same sums in the same order as [`NormalCache::vertex_normal`]. Works on the
     /// region's own compact vertex numbering (`work`), so each corner costs one bounds check.
-    fn region_pass(&mut self, positions: &[Vec3A]) {
+    fn region_pass(&mut self, positions: &[Vec3A], sink: &mut impl FnMut(u32, Vec3A)) {
         let NormalCache { verts, local_tris, local_fixed, local_pos, local_sum, face, normals, .. } = self;
         for ((p, s), (&v, &f)) in
             local_pos.iter_mut().zip(local_sum.iter_mut()).zip(verts.iter().zip(local_fixed.iter()))
@@ -309,6 +322,7 @@ impl NormalCache {
                 for (&v, u) in [v0, v1, v2, v3].iter().zip(units) {
                     if let Some(o) = normals.get_mut(v as usize) {
                         *o = u;
+                        sink(v, u);
                     }
                 }
             }
@@ -316,6 +330,7 @@ impl NormalCache {
         for (s, &v) in s_rest.iter().zip(v_rest) {
             if let Some(o) = normals.get_mut(v as usize) {
                 *o = unit(*s);
+                sink(v, *o);
             }
         }
     }
