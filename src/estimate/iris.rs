@@ -113,12 +113,20 @@ impl IrisModel {
 
     /// Both irises from the mesh's eye corners.
     pub fn run(&self, img: &RgbImage, m: &MeshLandmarks) -> Result<Irises, EstimateError> {
-        let eye = |(i, j): (usize, usize), mirror: bool| -> Result<Option<Iris>, EstimateError> {
-            match (m.xy(i), m.xy(j)) {
-                (Some(a), Some(b)) => self.run_eye(img, a, b, mirror),
-                _ => Ok(None),
-            }
+        Ok([self.run_one(img, m, 0)?, self.run_one(img, m, 1)?])
+    }
+
+    /// The iris of one eye from the mesh's eye corners: `k` in the [`Irises`] order (0 the
+    /// subject's left, 1 the right; any other `k` has none).
+    pub fn run_one(&self, img: &RgbImage, m: &MeshLandmarks, k: usize) -> Result<Option<Iris>, EstimateError> {
+        let ((i, j), mirror) = match k {
+            0 => (LEFT_EYE_CORNERS, true),
+            1 => (RIGHT_EYE_CORNERS, false),
+            _ => return Ok(None),
         };
-        Ok([eye(LEFT_EYE_CORNERS, true)?, eye(RIGHT_EYE_CORNERS, false)?])
+        match (m.xy(i), m.xy(j)) {
+            (Some(a), Some(b)) => self.run_eye(img, a, b, mirror),
+            _ => Ok(None),
+        }
     }
 }

@@ -181,8 +181,8 @@ impl EvalReport {
         }
         let v = &self.video;
         s.push_str(&format!(
-            "{} frames, {} tracked, {} detected, {} failed, iris model on {}, {:.1} ms per frame (decode + estimate)\n",
-            v.frames_estimated, v.tracked, v.detected, v.failed, v.iris_runs, v.ms_per_frame
+            "{} frames, {} tracked, {} detected, {} failed, iris model on {} ({} eyes), {:.1} ms per frame (decode + estimate)\n",
+            v.frames_estimated, v.tracked, v.detected, v.failed, v.iris_runs, v.iris_eye_runs, v.ms_per_frame
         ));
         s
     }

@@ -143,24 +143,41 @@ pub fn carry_with_lids(
     Some(Iris { center: map(Vec2::from(iris.center)).to_array(), radius: iris.radius * s.length(), eye })
 }
 
-/// The irises of the frame the iris model last ran on, with its eye corners and patches.
+/// One eye as the iris model last saw it: its iris, corners, patch and mesh lids.
 #[derive(Clone, Debug)]
-pub struct IrisCache {
-    irises: Irises,
-    corners: [(Vec2, Vec2); 2],
-    patches: [Vec<f32>; 2],
-    lids: Option<[(Vec2, Vec2); 2]>,
+struct EyeCache {
+    iris: Option<Iris>,
+    corners: (Vec2, Vec2),
+    patch: Vec<f32>,
+    lids: Option<(Vec2, Vec2)>,
     age: u32,
     settled: bool,
 }
 
-/// What [`IrisCache::reuse`] decided.
+/// Each eye's iris from the frame the iris model last ran on for that eye, with its eye
+/// corners and patch. The eyes are decided one by one: a blink of one eye, or one eye's
+/// patch crossing the threshold, runs the model on that eye only.
+#[derive(Clone, Debug)]
+pub struct IrisCache {
+    eyes: [EyeCache; 2],
+}
+
+/// What [`IrisCache::reuse`] decided for one eye.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Reuse {
-    /// The carried irises, and the largest patch change.
-    Carried(Irises, f32),
-    /// Run the model: the largest patch change (infinite when the cache is too old).
+    /// The carried iris, and the eye patch's change.
+    Carried(Option<Iris>, f32),
+    /// Run the model on this eye: the patch's change (infinite when the eye is not found).
     Run(f32),
+}
+
+impl Reuse {
+    /// The eye patch's change.
+    pub fn change(&self) -> f32 {
+        match self {
+            Reuse::Carried(_, c) | Reuse::Run(c) => *c,
+        }
+    }
 }
 
 impl IrisCache {
@@ -168,36 +185,50 @@ impl IrisCache {
     /// the model's previous run (else the next frame runs the model too).
     pub fn new(img: &RgbImage, mesh: &MeshLandmarks, irises: Irises, settled: bool) -> Option<IrisCache> {
         let corners = corners(mesh)?;
-        let patches = corners.map(|c| patch(img, c));
-        Some(IrisCache { irises, corners, patches, lids: mesh_lids(mesh), age: 0, settled })
+        let lids = mesh_lids(mesh);
+        let [a, b] = [0, 1].map(|k| {
+            let c = corners[k];
+            EyeCache { iris: irises[k], corners: c, patch: patch(img, c), lids: lids.map(|l| l[k]), age: 0, settled }
+        });
+        Some(IrisCache { eyes: [a, b] })
     }
 
-    /// The irises for `mesh` in `img` carried over, or why the model must run.
-    pub fn reuse(&mut self, img: &RgbImage, mesh: &MeshLandmarks, o: &IrisOptions) -> Reuse {
-        let Some(now) = corners(mesh) else { return Reuse::Run(f32::INFINITY) };
-        let worst = self.patches.iter().zip(now).map(|(p, c)| change(p, &patch(img, c))).fold(0.0f32, |m, c| {
-            if c.is_nan() {
-                f32::INFINITY
+    /// Per eye ([`Irises`] order), its iris for `mesh` in `img` carried over, or why the model
+    /// must run on it.
+    pub fn reuse(&mut self, img: &RgbImage, mesh: &MeshLandmarks, o: &IrisOptions) -> [Reuse; 2] {
+        let Some(now) = corners(mesh) else { return [Reuse::Run(f32::INFINITY), Reuse::Run(f32::INFINITY)] };
+        let lids_now: [Option<(Vec2, Vec2)>; 2] = match mesh_lids(mesh) {
+            Some([a, b]) => [Some(a), Some(b)],
+            None => [None, None],
+        };
+        let mut out = [Reuse::Run(f32::INFINITY), Reuse::Run(f32::INFINITY)];
+        for ((slot, eye), (to, lid_now)) in out.iter_mut().zip(&mut self.eyes).zip(now.into_iter().zip(lids_now)) {
+            let c = change(&eye.patch, &patch(img, to));
+            let c = if c.is_nan() { f32::INFINITY } else { c };
+            *slot = if c >= o.max_change || !eye.settled || eye.age >= o.max_age {
+                Reuse::Run(c)
             } else {
-                m.max(c)
-            }
-        });
-        if worst >= o.max_change || !self.settled || self.age >= o.max_age {
-            return Reuse::Run(worst);
-        }
-        let lids_now = mesh_lids(mesh);
-        let mut out: Irises = [None, None];
-        for (k, ((slot, iris), (from, to))) in
-            out.iter_mut().zip(self.irises).zip(self.corners.iter().zip(now)).enumerate()
-        {
-            let lids = match (self.lids, lids_now) {
-                (Some(a), Some(b)) => a.get(k).copied().zip(b.get(k).copied()),
-                _ => None,
+                eye.age += 1;
+                let lids = eye.lids.zip(lid_now);
+                Reuse::Carried(eye.iris.and_then(|i| carry_with_lids(&i, eye.corners, to, lids)), c)
             };
-            *slot = iris.and_then(|i| carry_with_lids(&i, *from, to, lids));
         }
-        self.age += 1;
-        Reuse::Carried(out, worst)
+        out
+    }
+
+    /// The model ran on eye `k` ([`Irises`] order) of `img` for `mesh` and found `iris`;
+    /// `settled` as in [`IrisCache::new`], for this eye.
+    pub fn update(&mut self, k: usize, img: &RgbImage, mesh: &MeshLandmarks, iris: Option<Iris>, settled: bool) {
+        let (Some(now), Some(eye)) = (corners(mesh), self.eyes.get_mut(k)) else { return };
+        let Some(&c) = now.get(k) else { return };
+        *eye = EyeCache {
+            iris,
+            corners: c,
+            patch: patch(img, c),
+            lids: mesh_lids(mesh).and_then(|l| l.get(k).copied()),
+            age: 0,
+            settled,
+        };
     }
 }
 
@@ -251,18 +282,49 @@ mod tests {
         let iris = Iris { center: [40.0, 30.0], radius: 5.0, eye: None };
         let (open, closed, m) = (eye_picture(0.0, false), eye_picture(0.0, true), mesh());
         let o = IrisOptions { reuse: true, max_change: 0.3, max_age: 2 };
+        let run = |r: &Reuse, small: bool| matches!(r, Reuse::Run(x) if (*x < 0.01) == small);
         // Not settled (just detected, or right after a change): the model runs again.
         let mut c = IrisCache::new(&open, &m, [Some(iris), None], false).unwrap();
-        assert!(matches!(c.reuse(&open, &m, &o), Reuse::Run(x) if x < 0.01));
+        assert!(c.reuse(&open, &m, &o).iter().all(|r| run(r, true)));
         let mut c = IrisCache::new(&open, &m, [Some(iris), None], true).unwrap();
         match c.reuse(&open, &m, &o) {
-            Reuse::Carried([Some(i), None], _) => assert_eq!(i.center, iris.center),
+            [Reuse::Carried(Some(i), _), Reuse::Carried(None, _)] => assert_eq!(i.center, iris.center),
             other => panic!("{other:?}"),
         }
-        assert!(matches!(c.reuse(&closed, &m, &o), Reuse::Run(x) if x > 0.5));
-        assert!(matches!(c.reuse(&open, &m, &o), Reuse::Carried(..)));
+        assert!(c.reuse(&closed, &m, &o).iter().all(|r| run(r, false)));
+        assert!(c.reuse(&open, &m, &o).iter().all(|r| matches!(r, Reuse::Carried(..))));
         // max_age 2: the third carried frame runs the model.
-        assert!(matches!(c.reuse(&open, &m, &o), Reuse::Run(_)));
+        assert!(c.reuse(&open, &m, &o).iter().all(|r| matches!(r, Reuse::Run(_))));
+    }
+
+    /// Only the eye whose patch changed runs the model; the other keeps its carried iris.
+    #[test]
+    fn each_eye_is_decided_alone() {
+        let iris = Iris { center: [40.0, 30.0], radius: 5.0, eye: None };
+        let (open, closed) = (eye_picture(0.0, false), eye_picture(0.0, true));
+        // Eye 0 over the picture's eye, eye 1 over a flat corner of it.
+        let mut m = mesh();
+        for (i, x, y) in [(33, 2.0, 4.0), (133, 14.0, 4.0)] {
+            m.points[i] = glam::Vec3::new(x, y, 0.0);
+        }
+        let o = IrisOptions { reuse: true, max_change: 0.3, max_age: 8 };
+        let mut c = IrisCache::new(&open, &m, [Some(iris), Some(iris)], true).unwrap();
+        let r = c.reuse(&closed, &m, &o);
+        assert!(matches!(r[0], Reuse::Run(x) if x > 0.5), "{r:?}");
+        assert!(matches!(r[1], Reuse::Carried(Some(_), x) if x < 0.05), "{r:?}");
+        // The model's new result for eye 0, not settled: eye 0 runs again, eye 1 is carried.
+        let moved = Iris { center: [41.0, 30.0], ..iris };
+        c.update(0, &closed, &m, Some(moved), false);
+        let r = c.reuse(&closed, &m, &o);
+        assert!(matches!(r[0], Reuse::Run(x) if x < 0.01), "{r:?}");
+        assert!(matches!(r[1], Reuse::Carried(..)), "{r:?}");
+        c.update(0, &closed, &m, Some(moved), true);
+        match c.reuse(&closed, &m, &o) {
+            [Reuse::Carried(Some(a), _), Reuse::Carried(Some(b), _)] => {
+                assert_eq!((a.center, b.center), (moved.center, iris.center))
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

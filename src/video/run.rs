@@ -98,8 +98,11 @@ pub struct VideoReport {
     pub tracked: u64,
     /// Frames whose face came from the detector.
     pub detected: u64,
-    /// Frames the iris model ran on (the others carried their irises over, `video::eyes`).
+    /// Frames the iris model ran on, for one eye or both (the others carried their irises
+    /// over, `video::eyes`).
     pub iris_runs: u64,
+    /// Eyes the iris model ran on, all frames together (at most 2 a frame).
+    pub iris_eye_runs: u64,
     /// Frames that failed (held or missing).
     pub failed: u64,
     /// Wall-clock milliseconds per estimated frame, decoding included.
@@ -172,6 +175,7 @@ pub fn run(
         tracked: 0,
         detected: 0,
         iris_runs: 0,
+        iris_eye_runs: 0,
         failed: 0,
         ms_per_frame: 0.0,
         frames: Vec::new(),
@@ -218,6 +222,7 @@ pub fn run(
             Ok((p, t)) => {
                 fr.found = Some(t.found);
                 report.iris_runs += u64::from(t.iris_ran);
+                report.iris_eye_runs += u64::from(t.iris_eyes);
                 fr.confidence = t.confidence;
                 match t.found {
                     Found::Tracked => report.tracked += 1,

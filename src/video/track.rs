@@ -7,6 +7,7 @@ use image::RgbImage;
 
 use super::eyes::{IrisCache, IrisOptions, Reuse};
 use crate::estimate::geometry::Roi;
+use crate::estimate::iris::Irises;
 use crate::estimate::mesh::{roi_from_landmarks, MeshLandmarks};
 use crate::estimate::{EstimateError, Estimator, Located};
 
@@ -65,8 +66,11 @@ pub struct Tracked {
     pub found: Found,
     /// Face presence of the mesh (0..1).
     pub confidence: f32,
-    /// The iris model ran on this frame (else its irises were carried over, or it is off).
+    /// The iris model ran on this frame, on one eye or both (else its irises were carried
+    /// over, or it is off).
     pub iris_ran: bool,
+    /// Eyes the iris model ran on (0, 1 or 2).
+    pub iris_eyes: u32,
 }
 
 fn inside(roi: &Roi, img: &RgbImage) -> bool {
@@ -97,10 +101,11 @@ impl Tracker {
             if let Ok(located) = est.locate_roi(img, roi, false) {
                 let confidence = located.mesh.as_ref().map_or(0.0, |m| m.presence);
                 if confidence >= o.min_confidence {
-                    let (located, iris_ran) = if iris { self.add_irises(est, img, located)? } else { (located, false) };
+                    let (located, iris_eyes) = if iris { self.add_irises(est, img, located)? } else { (located, 0) };
                     self.previous = located.mesh.clone();
                     self.since_detection += 1;
-                    return Ok(Tracked { located, found: Found::Tracked, confidence, iris_ran });
+                    let iris_ran = iris_eyes > 0;
+                    return Ok(Tracked { located, found: Found::Tracked, confidence, iris_ran, iris_eyes });
                 }
             }
         }
@@ -114,38 +119,61 @@ impl Tracker {
             _ => None,
         };
         let iris_ran = located.irises.is_some();
-        Ok(Tracked { located, found: Found::Detected, confidence, iris_ran })
+        let iris_eyes = if iris_ran { 2 } else { 0 };
+        Ok(Tracked { located, found: Found::Detected, confidence, iris_ran, iris_eyes })
     }
 
-    /// The irises of a tracked frame: carried over from the last frame the model ran on
-    /// while its eyes look the same ([`super::eyes`]), else the model's.
+    /// The irises of a tracked frame, eye by eye: carried over from the last frame the model
+    /// ran on for that eye while the eye looks the same ([`super::eyes`]), else the model's;
+    /// and how many eyes the model ran on.
     fn add_irises(
         &mut self,
         est: &Estimator,
         img: &RgbImage,
         mut located: Located,
-    ) -> Result<(Located, bool), EstimateError> {
-        let Some(mesh) = located.mesh.clone() else { return Ok((located, false)) };
+    ) -> Result<(Located, u32), EstimateError> {
+        let Some(mesh) = located.mesh.clone() else { return Ok((located, 0)) };
         let o = self.options.irises;
-        let decision = match self.irises.as_mut().filter(|_| o.reuse) {
+        let decisions = match self.irises.as_mut().filter(|_| o.reuse) {
             Some(cache) => cache.reuse(img, &mesh, &o),
-            None => Reuse::Run(f32::INFINITY),
+            None => [Reuse::Run(f32::INFINITY), Reuse::Run(f32::INFINITY)],
         };
-        match decision {
-            Reuse::Carried(irises, change) => {
-                located
-                    .messages
-                    .push(format!("irises carried over (eye patches changed by {change:.2} of their contrast)"));
-                Ok((est.with_irises(located, irises), false))
-            }
-            Reuse::Run(change) => {
-                if change.is_finite() {
-                    located.messages.push(format!("iris model: an eye patch changed by {change:.2} of its contrast"));
+        let mut irises: Irises = [None, None];
+        let mut ran = 0;
+        for (k, (slot, decision)) in irises.iter_mut().zip(&decisions).enumerate() {
+            let eye = EYES.get(k).copied().unwrap_or_default();
+            match *decision {
+                Reuse::Carried(iris, change) => {
+                    *slot = iris;
+                    located
+                        .messages
+                        .push(format!("{eye} iris carried over (eye patch changed by {change:.2} of its contrast)"));
                 }
-                let irises = est.iris_model().run(img, &mesh)?;
-                self.irises = IrisCache::new(img, &mesh, irises, change < o.max_change);
-                Ok((est.with_irises(located, irises), true))
+                Reuse::Run(change) => {
+                    if change.is_finite() {
+                        located
+                            .messages
+                            .push(format!("{eye} iris model: the eye patch changed by {change:.2} of its contrast"));
+                    }
+                    *slot = est.iris_model().run_one(img, &mesh, k)?;
+                    ran += 1;
+                }
             }
         }
+        let settled = |d: &Reuse| d.change() < o.max_change;
+        match self.irises.as_mut().filter(|_| o.reuse) {
+            Some(cache) => {
+                for (k, (d, iris)) in decisions.iter().zip(irises).enumerate() {
+                    if matches!(d, Reuse::Run(_)) {
+                        cache.update(k, img, &mesh, iris, settled(d));
+                    }
+                }
+            }
+            None => self.irises = IrisCache::new(img, &mesh, irises, decisions.iter().all(settled)),
+        }
+        Ok((est.with_irises(located, irises), ran))
     }
 }
+
+/// The eyes in the [`Irises`] order, as messages name them.
+const EYES: [&str; 2] = ["left", "right"];
