@@ -13,10 +13,11 @@
 //!   included. The "one core" budget is this figure.
 //! - `*_wall`: wall time (the machine is shared: read it with the load).
 //!
-//! `photo_path_*`: the same decoded frames given to the photo path one by one (detector, two
-//! mesh passes, irises, FAPs against frame 0: what `fba estimate --neutral F0.png DIR/` does
-//! per frame, without reading the PNGs), thread CPU time. `stage_*`: the parts of one tracked
-//! frame, thread CPU time.
+//! `photo_path_png_*`: the same decoded frames saved as PNGs and given to the photo path one
+//! by one, what `fba estimate --neutral F0.png DIR/` does per photo: the PNG read and decoded,
+//! detector, two mesh passes, irises, patch tracking against frame 0, FAPs; thread CPU time
+//! (like for like with the video side, which decodes and refines too). `stage_*`: the parts
+//! of one tracked frame, thread CPU time.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -24,7 +25,7 @@ use std::time::{Duration, Instant};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fba::estimate::mesh::roi_from_landmarks;
 use fba::estimate::refine::RefineOptions;
-use fba::estimate::sequence::{frame_faps, photo_points, Refiner};
+use fba::estimate::sequence::{frame_faps, locate_file, photo_points, Refiner};
 use fba::estimate::{Estimator, EstimatorOptions};
 use fba::face::Avatar;
 use fba::render::play::{render_frame, PlayOptions};
@@ -137,18 +138,30 @@ fn bench(c: &mut Criterion) {
         decode::open(&input, &info, DecodeOptions::default()).expect("decode").count()
     });
 
-    // The same frames as photos.
+    // The same frames as photos, as `fba estimate --neutral F0.png DIR/` takes them: each PNG
+    // read and decoded, detector, two mesh passes, irises, patch tracking against frame 0,
+    // FAPs (one thread; the CLI spreads the photos over the cores, the CPU is the same).
     let frames = decode_all(&input);
+    let pngs: Vec<PathBuf> = frames
+        .iter()
+        .enumerate()
+        .map(|(k, img)| {
+            let p = dir.path().join(format!("f{k:03}.png"));
+            img.save(&p).expect("png");
+            p
+        })
+        .collect();
     let seq_opts = opts.sequence.clone();
     let first = frames.first().expect("frames");
     let neutral = photo_points(&est, "f0", first, &est.locate(first, None).expect("face")).points;
-    per_frame(c, "photo_path_same_frames_640x480_per_frame_cpu", thread_cpu_time, || {
-        for (k, img) in frames.iter().enumerate() {
-            let loc = est.locate(img, None).expect("face");
-            let lp = photo_points(&est, "f", img, &loc);
+    let refiner = Refiner::new(first, &neutral, seq_opts.registration, RefineOptions::default());
+    per_frame(c, "photo_path_png_same_frames_640x480_per_frame_cpu", thread_cpu_time, || {
+        for (k, png) in pngs.iter().enumerate() {
+            let (mut lp, _, img) = locate_file(&est, png).expect("face");
+            refiner.refine(&mut lp, &img);
             black_box(frame_faps(k as u32, &neutral, &lp.points, &seq_opts).expect("faps"));
         }
-        frames.len()
+        pngs.len()
     });
 
     // The parts of one tracked frame (frame 10 tracked from frame 9's landmarks).
@@ -159,7 +172,6 @@ fn bench(c: &mut Criterion) {
     let located = est.locate_roi(img, roi, true).expect("mesh");
     let mesh = located.mesh.clone().expect("mesh");
     cpu(c, "stage_tracked_iris_both_eyes_cpu", || est.iris_model().run(img, &mesh).expect("iris"));
-    let refiner = Refiner::new(first, &neutral, seq_opts.registration, RefineOptions::default());
     let lp = photo_points(&est, "f10", img, &located);
     cpu(c, "stage_tracked_refine_cpu", || {
         let mut p = lp.clone();
