@@ -1,4 +1,5 @@
-//! The video path's decoding (issue 20): ffprobe's size, rate and count, frames through the
+//! The video path's decoding (issue 20): ffprobe's size, rate and count (and the same read
+//! from ffmpeg's own log), frames through the
 //! ffmpeg pipe in order, `--every`, image folders and patterns, and a clear error naming the
 //! file for a missing, non-video, audio-only or truncated input, or a size change.
 
@@ -7,7 +8,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use fba::video::decode::{open, DecodeOptions, Item};
+use fba::video::decode::{open, open_probed, DecodeOptions, Item};
 use fba::video::probe::{probe, Input};
 use fba::video::VideoError;
 
@@ -75,6 +76,38 @@ fn a_clip_is_probed_and_decoded_in_order() {
     drop(dec);
 }
 
+/// `open_probed` reads size, rate and count from ffmpeg's own log, without ffprobe: the
+/// same figures as ffprobe's, the same frames as after ffprobe, for a clip, a cut-out part
+/// and an NTSC rate.
+#[test]
+fn a_clip_is_probed_from_ffmpegs_log() {
+    if !tools() {
+        return;
+    }
+    let d = tempfile::tempdir().unwrap();
+    let clip = test_clip(d.path(), "c.mp4", 40, &[]);
+    let ntsc = test_clip(d.path(), "ntsc.mkv", 30, &["-r", "30000/1001"]);
+    for input in [Input::Clip(clip), Input::Clip(ntsc)] {
+        let want = probe(&input, 25.0).unwrap();
+        let (info, dec) = open_probed(&input, 25.0, DecodeOptions::default()).unwrap();
+        assert_eq!((info.width, info.height, info.frames), (want.width, want.height, want.frames), "{input:?}");
+        assert!((info.frame_rate - want.frame_rate).abs() < 1e-9, "{} vs {}", info.frame_rate, want.frame_rate);
+        let items: Vec<Item> = dec.map(Result::unwrap).collect();
+        let (idx, _, end) = frames(&input, DecodeOptions::default());
+        assert_eq!(items.len(), idx.len() + 1, "every frame, then the end");
+        assert!(matches!(items.last(), Some(Item::End { frames }) if Some(*frames) == end));
+    }
+    let part = DecodeOptions { start: Some(0.4), duration: Some(0.8), every: 2 };
+    let (_, dec) = open_probed(&Input::Clip(d.path().join("c.mp4")), 25.0, part).unwrap();
+    let idx: Vec<u64> = dec
+        .filter_map(|i| match i.unwrap() {
+            Item::Frame { index, .. } => Some(index),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(idx, (0..20).step_by(2).collect::<Vec<u64>>());
+}
+
 #[test]
 fn bad_inputs_name_the_file() {
     if !tools() {
@@ -100,7 +133,18 @@ fn bad_inputs_name_the_file() {
     let bytes = std::fs::read(&clip).unwrap();
     let cut = d.path().join("cut.mp4");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-    let e = probe(&Input::Clip(cut), 25.0).unwrap_err();
+    let e = probe(&Input::Clip(cut.clone()), 25.0).unwrap_err();
+    assert!(e.to_string().contains("cut.mp4"), "{e}");
+
+    // Probed from ffmpeg's log: the same errors.
+    let probed = |p: &Path| open_probed(&Input::Clip(p.to_path_buf()), 25.0, DecodeOptions::default()).err().unwrap();
+    let e = probed(&missing);
+    assert!(matches!(e, VideoError::Unreadable { .. }) && e.to_string().contains("missing.mp4"), "{e}");
+    let e = probed(&d.path().join("notes.mp4"));
+    assert!(matches!(e, VideoError::Unreadable { .. }) && e.to_string().contains("notes.mp4"), "{e}");
+    let e = probed(&d.path().join("audio.mkv"));
+    assert!(matches!(e, VideoError::NoVideo { .. }) && e.to_string().contains("audio.mkv"), "{e}");
+    let e = probed(&cut);
     assert!(e.to_string().contains("cut.mp4"), "{e}");
 }
 
@@ -117,6 +161,9 @@ fn image_folders_and_patterns_are_sequences() {
     let pattern = Input::Pattern(d.path().join("f%03d.png"));
     let (idx, sizes, end) = frames(&pattern, DecodeOptions::default());
     assert_eq!((idx.len(), sizes.first().copied(), end), (6, Some((64, 48)), Some(6)));
+    let (info, dec) = open_probed(&pattern, 10.0, DecodeOptions::default()).unwrap();
+    assert_eq!((info.width, info.height, info.frame_rate, info.frames), (64, 48, 10.0, Some(6)));
+    assert_eq!(dec.count(), 7, "6 frames and the end");
     let list: Vec<PathBuf> = (0..6).map(|k| d.path().join(format!("f{k:03}.png"))).collect();
     let (idx, _, end) = frames(&Input::Images(list.clone()), DecodeOptions { every: 2, ..DecodeOptions::default() });
     assert_eq!((idx, end), (vec![0, 2, 4], Some(6)));

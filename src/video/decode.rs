@@ -3,7 +3,7 @@
 //! thread hands frames over through a queue of [`QUEUE_FRAMES`], so memory stays bounded
 //! whatever the clip length, and decoding overlaps estimation.
 
-use std::io::Read;
+use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
@@ -11,7 +11,8 @@ use std::thread::JoinHandle;
 
 use image::RgbImage;
 
-use super::probe::{Input, VideoInfo};
+use super::header::{message, HeaderParser};
+use super::probe::{self, Input, VideoInfo};
 use super::{tail, VideoError, FFMPEG};
 
 /// Frames waiting between the reader thread and the consumer (plus one on each side).
@@ -98,19 +99,93 @@ pub fn open(input: &Input, info: &VideoInfo, opts: DecodeOptions) -> Result<Deco
             std::thread::spawn(move || read_images(&list, size, opts.every, &tx))
         }
         Input::Clip(p) | Input::Pattern(p) => {
-            let child = spawn_ffmpeg(input, p, info.frame_rate, opts)?;
+            let mut child = spawn_ffmpeg(input, p, info.frame_rate, opts)?;
+            let stderr = read_log(&mut child, None);
             let (path, size) = (p.clone(), (info.width, info.height));
-            std::thread::spawn(move || read_pipe(child, &path, size, opts.every, &tx))
+            std::thread::spawn(move || read_pipe(child, stderr, &path, size, opts.every, &tx))
         }
     };
     Ok(Decoder { rx: Some(rx), thread: Some(thread) })
+}
+
+/// Probe and start decoding `input` in one go: a clip or pattern is probed from ffmpeg's
+/// own log ([`super::header`]), without a separate ffprobe run; `rate` is that of image
+/// sequences (a pattern's, as [`probe::probe`] takes it). When ffmpeg stops before its
+/// header is complete, [`probe::probe`] runs to say why (a missing file, no video stream
+/// ...). Image lists are probed as [`probe::probe`] does.
+pub fn open_probed(input: &Input, rate: f64, opts: DecodeOptions) -> Result<(VideoInfo, Decoder), VideoError> {
+    let p = match input {
+        Input::Images(_) => {
+            let info = probe::probe(input, rate)?;
+            let dec = open(input, &info, opts)?;
+            return Ok((info, dec));
+        }
+        Input::Clip(p) | Input::Pattern(p) => p,
+    };
+    if opts.every == 0 {
+        return Err(VideoError::Options("--every must be at least 1".into()));
+    }
+    if matches!(input, Input::Clip(_)) && !p.is_file() {
+        return Err(VideoError::Unreadable { path: p.clone(), reason: "no such file".into() });
+    }
+    let mut child = spawn_ffmpeg(input, p, rate, opts)?;
+    let (header_tx, header_rx) = std::sync::mpsc::channel();
+    let stderr = read_log(&mut child, Some(header_tx));
+    let pattern_rate = matches!(input, Input::Pattern(_)).then_some(rate);
+    let Some(info) = header_rx.recv().ok().flatten().and_then(|h| h.info(pattern_rate)) else {
+        let _ = child.kill();
+        let _ = child.wait();
+        let messages = stderr.and_then(|t| t.join().ok()).unwrap_or_default();
+        // ffprobe names the problem as it always has; if it finds none, ffmpeg's words.
+        probe::probe(input, rate)?;
+        let reason =
+            if messages.trim().is_empty() { "ffmpeg gave no stream header".into() } else { tail(&messages, 3) };
+        return Err(VideoError::Unreadable { path: p.clone(), reason });
+    };
+    let (tx, rx) = sync_channel(QUEUE_FRAMES);
+    let (path, size) = (p.clone(), (info.width, info.height));
+    let thread = std::thread::spawn(move || read_pipe(child, stderr, &path, size, opts.every, &tx));
+    Ok((info, Decoder { rx: Some(rx), thread: Some(thread) }))
+}
+
+/// A thread reading ffmpeg's log: the header goes to `header` (once complete, or `None` when
+/// the log ends first), the lines at error level and above are returned joined.
+fn read_log(
+    child: &mut Child,
+    header: Option<std::sync::mpsc::Sender<Option<HeaderParser>>>,
+) -> Option<JoinHandle<String>> {
+    let e = child.stderr.take()?;
+    Some(std::thread::spawn(move || {
+        let mut parser = header.map(|tx| (HeaderParser::default(), tx));
+        let mut text = String::new();
+        for line in BufReader::new(e).split(b'\n') {
+            let Ok(line) = line else { break };
+            let line = String::from_utf8_lossy(&line);
+            if let Some(m) = message(line.trim_end_matches('\r')) {
+                text.push_str(&m);
+                text.push('\n');
+            }
+            if let Some((p, tx)) = parser.as_mut() {
+                if p.line(&line) {
+                    let _ = tx.send(Some(p.clone()));
+                    parser = None;
+                }
+            }
+        }
+        if let Some((_, tx)) = parser {
+            let _ = tx.send(None);
+        }
+        text
+    }))
 }
 
 fn spawn_ffmpeg(input: &Input, path: &Path, rate: f64, opts: DecodeOptions) -> Result<Child, VideoError> {
     let mut cmd = Command::new(FFMPEG);
     // One decoding thread: frame threads cost CPU (170 against 186 ms for 60 frames 640x480)
     // and the decoder already has a core of its own beside the estimating thread.
-    cmd.args(["-hide_banner", "-nostdin", "-v", "error", "-threads", "1"]);
+    // The log at info level with level tags: the header lines give size, rate and duration
+    // (`super::header`), the error lines the messages.
+    cmd.args(["-hide_banner", "-nostdin", "-nostats", "-loglevel", "level+info", "-threads", "1"]);
     if let Some(s) = opts.start {
         cmd.args(["-ss", &format!("{s}")]);
     }
@@ -142,14 +217,14 @@ fn read_full(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     Ok(got)
 }
 
-fn read_pipe(mut child: Child, path: &Path, (w, h): (u32, u32), every: u32, tx: &SyncSender<Result<Item, VideoError>>) {
-    let stderr = child.stderr.take().map(|mut e| {
-        std::thread::spawn(move || {
-            let mut text = String::new();
-            let _ = e.read_to_string(&mut text);
-            text
-        })
-    });
+fn read_pipe(
+    mut child: Child,
+    stderr: Option<JoinHandle<String>>,
+    path: &Path,
+    (w, h): (u32, u32),
+    every: u32,
+    tx: &SyncSender<Result<Item, VideoError>>,
+) {
     let frame_bytes = w as usize * h as usize * 3;
     let mut index = 0u64;
     let mut failure = None;

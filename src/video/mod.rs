@@ -2,7 +2,7 @@
 //! [`FapSequence`](crate::fap::FapSequence) at the clip's frame rate.
 //!
 //! ```text
-//! clip --probe (ffprobe)--> size, rate, frame count
+//! clip --probe (ffmpeg's own log: header)--> size, rate, frame count
 //!      --decode (ffmpeg rawvideo rgb24 on a pipe, reader thread, bounded queue)--> frames
 //!      --track (detector on the first frame / on low confidence / every so often;
 //!               else the face box from the previous frame's landmarks)--> feature points
@@ -18,6 +18,7 @@
 pub mod decode;
 pub mod eval;
 pub mod eyes;
+pub mod header;
 pub mod probe;
 pub mod run;
 pub mod smooth;

@@ -136,7 +136,7 @@ pub fn run(
     progress: &mut dyn FnMut(u64, Option<u64>),
 ) -> Result<(FapSequence, VideoReport), VideoError> {
     let path = input.path();
-    let info = probe::probe(input, opts.rate.unwrap_or(25.0))?;
+    let (info, decoder) = decode::open_probed(input, opts.rate.unwrap_or(25.0), opts.decode)?;
     let rate = match input {
         Input::Clip(_) => opts.rate.unwrap_or(info.frame_rate),
         _ => info.frame_rate,
@@ -187,7 +187,7 @@ pub fn run(
     let mut last_index: Option<u64> = None;
     let mut decoded_frames = None;
     let started = Instant::now();
-    for item in decode::open(input, &info, opts.decode)? {
+    for item in decoder {
         let (index, located) = match item? {
             Item::End { frames } => {
                 decoded_frames = Some(frames);
