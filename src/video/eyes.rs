@@ -184,12 +184,15 @@ impl IrisCache {
     /// Keep the irises the model found in `img` for `mesh`; `settled`: the eyes looked as on
     /// the model's previous run (else the next frame runs the model too).
     pub fn new(img: &RgbImage, mesh: &MeshLandmarks, irises: Irises, settled: bool) -> Option<IrisCache> {
-        let corners = corners(mesh)?;
-        let lids = mesh_lids(mesh);
-        let [a, b] = [0, 1].map(|k| {
-            let c = corners[k];
-            EyeCache { iris: irises[k], corners: c, patch: patch(img, c), lids: lids.map(|l| l[k]), age: 0, settled }
-        });
+        let [c0, c1] = corners(mesh)?;
+        let (l0, l1) = match mesh_lids(mesh) {
+            Some([l, r]) => (Some(l), Some(r)),
+            None => (None, None),
+        };
+        let eye =
+            |c: (Vec2, Vec2), lids, iris| EyeCache { iris, corners: c, patch: patch(img, c), lids, age: 0, settled };
+        let [i0, i1] = irises;
+        let (a, b) = (eye(c0, l0, i0), eye(c1, l1, i1));
         Some(IrisCache { eyes: [a, b] })
     }
 
