@@ -133,9 +133,9 @@ fn bench(c: &mut Criterion) {
     per_frame(c, "video_tracked_iris_every_frame_640x480_per_frame_process_cpu", process_cpu_time, || {
         video(&every_iris)
     });
+    // Decoding as the video path does it: probed from ffmpeg's own log, no ffprobe run.
     per_frame(c, "video_decode_only_640x480_per_frame_process_cpu", process_cpu_time, || {
-        let info = probe::probe(&input, 25.0).expect("probe");
-        decode::open(&input, &info, DecodeOptions::default()).expect("decode").count()
+        decode::open_probed(&input, 25.0, DecodeOptions::default()).expect("decode").1.count()
     });
 
     // The same frames as photos, as `fba estimate --neutral F0.png DIR/` takes them: each PNG
