@@ -82,6 +82,23 @@ fn a_clip_becomes_a_tracked_fap_stream_at_its_rate() {
     assert_eq!(numbers, (0..FRAMES as u32).step_by(4).collect::<Vec<_>>());
     assert_eq!(seq.frame_rate, 25.0);
 
+    // An audio track longer than the video (the container lasts 3 s, the video 1.92 s) is
+    // not a truncated clip: every video frame, no error.
+    let long_audio = d.path().join("long_audio.mp4");
+    let mux = Command::new("ffmpeg")
+        .args(["-hide_banner", "-v", "error", "-y", "-i"])
+        .arg(&clip)
+        .args(["-f", "lavfi", "-i", "sine=frequency=440:duration=3", "-c:v", "copy", "-c:a", "aac"])
+        .arg(&long_audio)
+        .output()
+        .unwrap();
+    assert!(mux.status.success(), "{}", String::from_utf8_lossy(&mux.stderr));
+    let fap_audio = d.path().join("audio.fap");
+    let out = fba(&[long_audio.as_os_str(), "--every".as_ref(), "4".as_ref(), "-o".as_ref(), fap_audio.as_os_str()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let f = fba::fap::parse_fap(&std::fs::read(&fap_audio).unwrap(), "audio.fap").unwrap();
+    assert_eq!(f.sequence.frames.len(), FRAMES.div_ceil(4));
+
     // A neutral frame past the end: an error naming it, and nothing written.
     let none = d.path().join("none.fap");
     let out = fba(&[clip.as_os_str(), "--neutral-frame".as_ref(), "999".as_ref(), "-o".as_ref(), none.as_os_str()]);

@@ -282,31 +282,40 @@ pub fn run(
         };
         return Err(VideoError::Neutral { source_name: neutral_name, reason });
     };
-    check_complete(&path, &info, opts, decoded_frames)?;
+    check_complete(input, &info, opts, decoded_frames)?;
     if seq.frames.is_empty() {
         return Err(VideoError::NoFaps { path, frames: report.frames_estimated });
     }
     Ok((seq, report))
 }
 
-/// A clip that delivers clearly fewer frames than its header says was cut short.
+/// A clip that delivers clearly fewer frames than its header says was cut short. The count
+/// read from ffmpeg's log is the container's duration times the rate, which overstates the
+/// video when another stream (audio) runs longer; so a clip that looks short is probed with
+/// ffprobe, whose per-stream count decides (one extra run, only on such clips).
 fn check_complete(
-    path: &std::path::Path,
+    input: &Input,
     info: &VideoInfo,
     opts: &VideoOptions,
     decoded: Option<u64>,
 ) -> Result<(), VideoError> {
     let whole = opts.decode.start.is_none() && opts.decode.duration.is_none();
-    if let (true, Some(expected), Some(got)) = (whole, info.frames, decoded) {
-        let slack = (expected / 50).max(2);
-        if got + slack < expected {
-            return Err(VideoError::Unreadable {
-                path: path.to_path_buf(),
-                reason: format!("truncated: {got} of the {expected} frames its header announces could be decoded"),
-            });
-        }
+    let short = |expected: u64, got: u64| got + (expected / 50).max(2) < expected;
+    let (true, Some(estimate), Some(got)) = (whole, info.frames, decoded) else { return Ok(()) };
+    if !short(estimate, got) {
+        return Ok(());
     }
-    Ok(())
+    let expected = match input {
+        Input::Clip(_) => probe::probe(input, info.frame_rate)?.frames,
+        _ => Some(estimate),
+    };
+    match expected {
+        Some(expected) if short(expected, got) => Err(VideoError::Unreadable {
+            path: input.path(),
+            reason: format!("truncated: {got} of the {expected} frames its header announces could be decoded"),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Push a frame's FAPs (smoothed), or hold the previous values when it failed.
