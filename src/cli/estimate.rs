@@ -59,8 +59,8 @@ pub struct EstimateArgs {
     #[arg(long)]
     pub independent_eyes: bool,
     /// Leave the located points as the landmark model gives them (default: with a --neutral
-    /// photo, brows, outer lips and chin are refined by patch tracking against it;
-    /// `docs/synthesis-eval.md`).
+    /// photo, brows and lip corners are refined by patch tracking against it, and the chin,
+    /// the outer mid lips and the lower lids by their contours; `docs/synthesis-eval.md`).
     #[arg(long)]
     pub no_refine: bool,
     /// Use feature points from this JSON (the format --json writes) instead of locating.

@@ -30,7 +30,8 @@ pub struct EvalVideoArgs {
     /// Run the detector on every frame instead of tracking.
     #[arg(long)]
     pub no_track: bool,
-    /// No patch tracking of brows, outer lips and chin against the neutral frame.
+    /// No refinement against the neutral frame (patch tracking of brows and lip corners;
+    /// the chin, outer mid lips and lower lids by their contours).
     #[arg(long)]
     pub no_refine: bool,
     /// When the iris model runs.

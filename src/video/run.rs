@@ -40,8 +40,9 @@ pub struct VideoOptions {
     pub smooth: Option<OneEuroParams>,
     /// Registration, FAP set, sequence name (the frame rate is the clip's).
     pub sequence: SequenceOptions,
-    /// Patch tracking of each frame's brows, outer lips and chin against the neutral picture
-    /// (`estimate::refine`); None = the landmarks as located. Frames before a
+    /// Refinement of each frame's points against the neutral picture (`estimate::refine`:
+    /// brows and lip corners by patch, the chin, outer mid lips and lower lids by their
+    /// contours); None = the landmarks as located. Frames before a
     /// `--neutral-frame K` keep their landmarks (only their points wait for the neutral).
     pub refine: Option<RefineOptions>,
 }
