@@ -713,6 +713,21 @@ mod tests {
         })
     }
 
+    /// The eye corners (y = 30) and the lip corners (at `mouth_y`) of the contour tests'
+    /// pictures, followed by `more`.
+    fn with_rigid(mouth_y: f32, more: &[(FeaturePointId, Vec2)]) -> Vec<(FeaturePointId, Vec2)> {
+        let mut list = vec![
+            (fp(3, 7), Vec2::new(140.0, 30.0)),
+            (fp(3, 8), Vec2::new(60.0, 30.0)),
+            (fp(3, 11), Vec2::new(115.0, 30.0)),
+            (fp(3, 12), Vec2::new(85.0, 30.0)),
+            (fp(8, 3), Vec2::new(140.0, mouth_y)),
+            (fp(8, 4), Vec2::new(60.0, mouth_y)),
+        ];
+        list.extend_from_slice(more);
+        list
+    }
+
     fn points(list: &[(FeaturePointId, Vec2)]) -> FeaturePoints {
         let mut p = FeaturePoints::default();
         for &(id, v) in list {
@@ -806,15 +821,7 @@ mod tests {
     fn the_chin_follows_its_contour() {
         let (a, b) = (Pyramid::new(&chin_picture(110.0), 3), Pyramid::new(&chin_picture(117.5), 3));
         let chin = fp(2, 1);
-        let neutral = points(&[
-            (fp(3, 7), Vec2::new(140.0, 30.0)),
-            (fp(3, 8), Vec2::new(60.0, 30.0)),
-            (fp(3, 11), Vec2::new(115.0, 30.0)),
-            (fp(3, 12), Vec2::new(85.0, 30.0)),
-            (fp(8, 3), Vec2::new(140.0, 70.0)),
-            (fp(8, 4), Vec2::new(60.0, 70.0)),
-            (chin, Vec2::new(100.0, 100.0)),
-        ]);
+        let neutral = points(&with_rigid(70.0, &[(chin, Vec2::new(100.0, 100.0))]));
         // The landmark model saw 2 of the contour's 7.5 px.
         let mut current = neutral.clone();
         current.set(chin, Vec2::new(100.5, 102.0));
@@ -857,16 +864,7 @@ mod tests {
         // The upper lip's contour 4 px lower, the lower lip's 3 px lower.
         let (a, b) = (Pyramid::new(&lips_picture(104.0, 136.0), 3), Pyramid::new(&lips_picture(108.0, 139.0), 3));
         let (top, bottom) = (fp(8, 1), fp(8, 2));
-        let neutral = points(&[
-            (fp(3, 7), Vec2::new(140.0, 30.0)),
-            (fp(3, 8), Vec2::new(60.0, 30.0)),
-            (fp(3, 11), Vec2::new(115.0, 30.0)),
-            (fp(3, 12), Vec2::new(85.0, 30.0)),
-            (fp(8, 3), Vec2::new(140.0, 121.0)),
-            (fp(8, 4), Vec2::new(60.0, 121.0)),
-            (top, Vec2::new(100.0, 105.0)),
-            (bottom, Vec2::new(100.0, 133.0)),
-        ]);
+        let neutral = points(&with_rigid(121.0, &[(top, Vec2::new(100.0, 105.0)), (bottom, Vec2::new(100.0, 133.0))]));
         // The landmark model saw neither move.
         let mut current = neutral.clone();
         current.set(top, Vec2::new(100.4, 105.0));
