@@ -418,6 +418,19 @@ fn search(from: &Pyramid, to: &Pyramid, p: Vec2, forward: Affine2, radius: f32, 
     Some((home + linear * sub, c))
 }
 
+/// What the passes after the per-point tracking share: the two pictures, their points, the
+/// map from the neutral picture onto the current one and its linear part, the patch radius.
+struct Scene<'a> {
+    neutral_pyramid: &'a Pyramid,
+    neutral: &'a FeaturePoints,
+    current_pyramid: &'a Pyramid,
+    current: &'a FeaturePoints,
+    forward: Affine2,
+    linear: Mat2,
+    radius: f32,
+    opts: &'a RefineOptions,
+}
+
 /// Refine `current`'s [`TRACKED_POINTS`] by tracking their neutral patches. `to_neutral` maps
 /// the current picture's points onto the neutral ones (the registration); its inverse warps
 /// the patches.
@@ -511,22 +524,12 @@ pub fn refine_points(
             None => report.kept.push((id, "tracking back failed".into())),
         }
     }
+    let scene = Scene { neutral_pyramid, neutral, current_pyramid, current, forward, linear, radius, opts };
     if let Some(m) = &opts.mouth_extent {
-        along_mouth(neutral_pyramid, neutral, current_pyramid, forward, m, &mut out, &mut report);
+        along_mouth(&scene, m, &mut out, &mut report);
     }
     if opts.chin.is_some() || opts.lips.is_some() || opts.lids.is_some() {
-        contours(
-            neutral_pyramid,
-            neutral,
-            current_pyramid,
-            current,
-            forward,
-            linear,
-            radius,
-            opts,
-            &mut out,
-            &mut report,
-        );
+        contours(&scene, &mut out, &mut report);
     }
     (out, report)
 }
@@ -538,17 +541,8 @@ pub fn refine_points(
 /// against the tracked eye corners (None without both). A head that pitches moves the nose,
 /// which stands out of the face, against the eyes, and the chin against both, which no 2D
 /// map removes.
-#[allow(clippy::too_many_arguments)]
-fn tracked_forward(
-    neutral_pyramid: &Pyramid,
-    neutral: &FeaturePoints,
-    current_pyramid: &Pyramid,
-    current: &FeaturePoints,
-    linear: Mat2,
-    radius: f32,
-    down: Vec2,
-    opts: &RefineOptions,
-) -> Option<(Affine2, Option<f32>)> {
+fn tracked_forward(scene: &Scene, down: Vec2) -> Option<(Affine2, Option<f32>)> {
+    let Scene { neutral_pyramid, neutral, current_pyramid, current, linear, radius, opts, .. } = *scene;
     let (mut src, mut dst, mut nose) = (Vec::new(), Vec::new(), Vec::new());
     for id in RIGID_POINTS {
         let (Some(p), Some(start)) = (neutral.get(id), current.get(id)) else { continue };
@@ -584,19 +578,8 @@ fn tracked_forward(
 /// positions across. `forward` is the registration's own map (neutral onto current), through
 /// which the FAPs will read the points: each is placed so that it reads its contour's motion.
 /// While the tracked points show a nod beyond a feature's `max_nod`, its landmark stays.
-#[allow(clippy::too_many_arguments)]
-fn contours(
-    neutral_pyramid: &Pyramid,
-    neutral: &FeaturePoints,
-    current_pyramid: &Pyramid,
-    current: &FeaturePoints,
-    forward: Affine2,
-    linear: Mat2,
-    radius: f32,
-    refine: &RefineOptions,
-    out: &mut FeaturePoints,
-    report: &mut RefineReport,
-) {
+fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
+    let Scene { neutral_pyramid, neutral, current_pyramid, forward, opts: refine, .. } = *scene;
     let (Some(l), Some(r)) = (neutral.get(fp(3, 7)), neutral.get(fp(3, 8))) else { return };
     let (Some(gn), Some(gc)) = (neutral_pyramid.0.first(), current_pyramid.0.first()) else { return };
     let Some(eyes) = (l - r).try_normalize() else { return };
@@ -620,7 +603,7 @@ fn contours(
     }
     let (mut through, mut nod) = (forward, None);
     if refine.chin_tracked_registration {
-        let tracked = tracked_forward(neutral_pyramid, neutral, current_pyramid, current, linear, radius, down, refine);
+        let tracked = tracked_forward(scene, down);
         if let Some((m, n)) = tracked {
             let eyes = neutral.get(fp(3, 11)).zip(neutral.get(fp(3, 12))).map(|(a, b)| a.distance(b));
             nod = n.zip(eyes);
@@ -655,15 +638,8 @@ const MIN_EVIDENCE_PX: f32 = 0.5;
 /// the neutral picture to the current one ([`super::mouth::extent`]), keeping their position
 /// across the mouth. A side whose line is not seen in both pictures, or whose extent moves the
 /// corner against the direction in which it was located or tracked, is left as it is.
-fn along_mouth(
-    neutral_pyramid: &Pyramid,
-    neutral: &FeaturePoints,
-    current_pyramid: &Pyramid,
-    forward: Affine2,
-    opts: &MouthOptions,
-    out: &mut FeaturePoints,
-    report: &mut RefineReport,
-) {
+fn along_mouth(scene: &Scene, opts: &MouthOptions, out: &mut FeaturePoints, report: &mut RefineReport) {
+    let Scene { neutral_pyramid, neutral, current_pyramid, forward, .. } = *scene;
     let (Some(l), Some(r)) = (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) else { return };
     let (Some(gn), Some(gc)) = (neutral_pyramid.0.first(), current_pyramid.0.first()) else { return };
     let width = l.distance(r);
@@ -792,7 +768,18 @@ mod tests {
         let run = |lx: f32| {
             let mut out = points(&[(l, Vec2::new(lx, 120.0)), (r, Vec2::new(78.0, 120.0))]);
             let mut report = RefineReport::default();
-            along_mouth(&a, &neutral, &b, Affine2::IDENTITY, &MouthOptions::default(), &mut out, &mut report);
+            let opts = RefineOptions::default();
+            let scene = Scene {
+                neutral_pyramid: &a,
+                neutral: &neutral,
+                current_pyramid: &b,
+                current: &neutral,
+                forward: Affine2::IDENTITY,
+                linear: Mat2::IDENTITY,
+                radius: 8.0,
+                opts: &opts,
+            };
+            along_mouth(&scene, &MouthOptions::default(), &mut out, &mut report);
             (out.get(l).unwrap().x, out.get(r).unwrap().x, report)
         };
         // The line reads 10 px outward on each side; the left corner was located 3 px inward:
