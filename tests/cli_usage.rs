@@ -30,7 +30,7 @@ fn missing_required_argument_is_a_usage_error() {
     let out = fba().arg("eval-landmarks").output().unwrap();
     assert_eq!(out.status.code(), Some(2), "clap's usage-error status");
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("required") && err.contains("<XML>"), "{err}");
+    assert!(err.contains("required") && err.contains("<ANNOTATIONS>"), "{err}");
 }
 
 /// `--json FILE` has one meaning everywhere: the report as JSON into FILE, or on stdout in

@@ -112,3 +112,56 @@ fn rigid_head_motion_gives_near_zero_faps() {
         assert!((roll + 8000).abs() < 1500, "head_roll {roll}");
     }
 }
+
+/// A PTS annotation (1-based, as 300-W writes them) made from the estimator's own points
+/// reads back through `fba eval-landmarks FOLDER` at exactly the error the estimator makes
+/// against it: the file format, the origin, the image lookup, the face box and the point
+/// mapping agree end to end (an origin off by one pixel would move the figure by about 1/IOD).
+#[test]
+fn a_pts_folder_is_evaluated_end_to_end() {
+    use fba::estimate::eval::DLIB_MAP;
+    let img = astronaut();
+    let annotated = estimator().locate(&img, None).unwrap().points;
+    let det = estimator().locate(&img, None).unwrap().detection.unwrap().rect;
+    // The shared points from the estimate; the jaw on the detector's box (so that the
+    // annotation's bounding box is a face box), the other points at the nose tip.
+    let nose = annotated.get(fp(9, 3)).unwrap();
+    let mut parts = vec![nose; 68];
+    for (k, p) in parts.iter_mut().enumerate().take(17) {
+        let a = std::f32::consts::PI * k as f32 / 16.0;
+        let (cx, cy) = ((det.x0 + det.x1) / 2.0, (det.y0 + det.y1) / 2.0);
+        *p = Vec2::new(cx - a.cos() * det.width() / 2.0, cy + a.sin() * det.height() / 2.0);
+    }
+    for (id, idx) in DLIB_MAP {
+        for &i in *idx {
+            parts[i] = annotated.get(*id).unwrap();
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/samples/photos/astronaut.png"), dir.path().join("astro.png"))
+        .unwrap();
+    let body: String = parts.iter().map(|p| format!("{} {}\n", p.x + 1.0, p.y + 1.0)).collect();
+    std::fs::write(dir.path().join("astro.pts"), format!("version: 1\nn_points:  68\n{{\n{body}}}\n")).unwrap();
+    // What the evaluation must find: the estimate within the annotation's grown box.
+    let lo = parts.iter().copied().reduce(Vec2::min).unwrap();
+    let hi = parts.iter().copied().reduce(Vec2::max).unwrap();
+    let rect = fba::estimate::Rect { x0: lo.x, y0: lo.y, x1: hi.x, y1: hi.y };
+    let found = estimator().locate(&img, Some(rect.grown(0.6))).unwrap().points;
+    let iod = parts[36].distance(parts[45]);
+    let errors: Vec<f32> =
+        DLIB_MAP.iter().map(|(id, _)| found.get(*id).unwrap().distance(annotated.get(*id).unwrap()) / iod).collect();
+    let expected = errors.iter().sum::<f32>() / errors.len() as f32;
+    assert!(expected < 0.02, "the estimate moved by {expected} IOD between two runs");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fba"))
+        .args(["eval-landmarks", "--json", "-"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let face = &report[0]["faces"][0];
+    assert_eq!(face["detected"], true, "{face}");
+    assert!(face["image"].as_str().unwrap().ends_with("astro.png"), "{face}");
+    let nme = face["nme"].as_f64().unwrap() as f32;
+    assert!((nme - expected).abs() < 1e-5, "NME {nme}, expected {expected}");
+}

@@ -1,5 +1,5 @@
 //! Replays the corpora of the reliab fuzz targets (`codec_roundtrip`, `codec_prefix`,
-//! `epf_parse`, `points_json`, `obj_parse`, including their `regressions/` folders) on stable
+//! `epf_parse`, `points_json`, `obj_parse`, `annotations_parse`, including their `regressions/` folders) on stable
 //! Rust through the same check functions the targets call (`fuzz/checks/*.rs`).
 
 mod common;
@@ -18,6 +18,9 @@ mod points_json {
 }
 mod obj_parse {
     include!("../fuzz/checks/obj_parse.rs");
+}
+mod annotations_parse {
+    include!("../fuzz/checks/annotations_parse.rs");
 }
 
 fn replay(target: &str, check: fn(&[u8]), min: usize) {
@@ -51,6 +54,11 @@ fn replay_points_json() {
 #[test]
 fn replay_obj_parse() {
     replay("obj_parse", obj_parse::check, 2);
+}
+
+#[test]
+fn replay_annotations_parse() {
+    replay("annotations_parse", annotations_parse::check, 7);
 }
 
 /// The generator of the round-trip target yields encodable sequences for typical seeds

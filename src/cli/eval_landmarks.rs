@@ -1,19 +1,27 @@
-//! `fba eval-landmarks`: landmark accuracy against dlib 68-point annotations.
+//! `fba eval-landmarks`: landmark accuracy against 68-point annotations (dlib XML, or PTS
+//! files as 300-W distributes them).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
 
+use crate::estimate::annotations::{pts_files_in, read_dlib_xml, read_pts_face, AnnotatedFace, PtsOrigin};
 use crate::estimate::eval::evaluate;
+use crate::estimate::EstimateError;
 use crate::estimate::{Estimator, EstimatorOptions, Method};
 
 /// Arguments of `fba eval-landmarks`.
 #[derive(Debug, Args)]
 pub struct EvalLandmarksArgs {
-    /// dlib image-metadata XML (images are read from its folder); one or more.
-    #[arg(required = true)]
-    pub xml: Vec<PathBuf>,
+    /// Annotations, one or more: a dlib image-metadata XML (images are read from its folder),
+    /// a PTS file (its image beside it: same stem, .png / .jpg / .jpeg), or a folder of PTS
+    /// files. Each XML and each folder is one set; loose PTS files together form one set.
+    #[arg(required = true, value_name = "ANNOTATIONS")]
+    pub inputs: Vec<PathBuf>,
+    /// How PTS coordinates count pixels: 1 (the first pixel is 1, as in 300-W) or 0.
+    #[arg(long, default_value = "1", value_parser = |s: &str| s.parse::<PtsOrigin>())]
+    pub pts_origin: PtsOrigin,
     /// Locating method.
     #[arg(long, default_value = "mesh", value_parser = |s: &str| s.parse::<Method>())]
     pub method: Method,
@@ -50,8 +58,9 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
     }
     let mut all = Vec::new();
     let mut reports = Vec::new();
-    for xml in &a.xml {
-        let r = evaluate(&est, xml)?;
+    let sets = annotation_sets(&a.inputs, a.pts_origin)?;
+    for (name, faces) in &sets {
+        let r = evaluate(&est, faces);
         if a.per_face {
             for f in &r.faces {
                 match (f.nme, &f.error) {
@@ -67,7 +76,7 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         let det = r.faces.iter().filter(|f| f.detected).count();
         say!(
             "{}: method {}, {} faces, {ok} evaluated, {det} detected, mean NME {}, median {}",
-            xml.display(),
+            name,
             r.method,
             r.faces.len(),
             r.mean_nme.map_or("-".into(), |v| format!("{v:.4}")),
@@ -76,16 +85,43 @@ pub fn run(a: EvalLandmarksArgs) -> Result<ExitCode, Box<dyn std::error::Error>>
         all.extend(r.faces.iter().filter_map(|f| f.nme));
         reports.push(r);
     }
-    if a.xml.len() > 1 && !all.is_empty() {
+    if sets.len() > 1 && !all.is_empty() {
         say!("overall: {} faces, mean NME {:.4}", all.len(), all.iter().sum::<f32>() / all.len() as f32);
     }
     if let Some(r) = reports.first() {
         let pp: Vec<String> = r.per_point.iter().map(|(id, e)| format!("{id} {e:.3}")).collect();
-        say!("per point ({}): {}", a.xml.first().map(|p| p.display().to_string()).unwrap_or_default(), pp.join(", "));
+        say!("per point ({}): {}", sets.first().map(|(n, _)| n.as_str()).unwrap_or_default(), pp.join(", "));
     }
     if let Some(j) = &a.json {
         let text = serde_json::to_string_pretty(&reports)?;
         super::json::write(j, &text)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The annotation sets named on the command line: (name, faces).
+fn annotation_sets(inputs: &[PathBuf], origin: PtsOrigin) -> Result<Vec<(String, Vec<AnnotatedFace>)>, EstimateError> {
+    let mut sets = Vec::new();
+    let mut loose = Vec::new();
+    for p in inputs {
+        if p.is_dir() {
+            let files = pts_files_in(p)?;
+            if files.is_empty() {
+                return Err(EstimateError::PointsFile {
+                    path: p.clone(),
+                    reason: "no .pts file in this folder".into(),
+                });
+            }
+            let faces = files.iter().map(|f| read_pts_face(f, origin)).collect::<Result<Vec<_>, _>>()?;
+            sets.push((p.display().to_string(), faces));
+        } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("pts")) {
+            loose.push(read_pts_face(p, origin)?);
+        } else {
+            sets.push((p.display().to_string(), read_dlib_xml(p)?));
+        }
+    }
+    if !loose.is_empty() {
+        sets.push((format!("{} PTS files", loose.len()), loose));
+    }
+    Ok(sets)
 }

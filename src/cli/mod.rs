@@ -73,7 +73,7 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Estimate FAPs from face photos.
     Estimate(estimate::EstimateArgs),
-    /// Landmark accuracy against dlib 68-point annotations.
+    /// Landmark accuracy against 68-point annotations (dlib XML or 300-W PTS files).
     EvalLandmarks(eval_landmarks::EvalLandmarksArgs),
     /// Closed loop: render an avatar with known FAPs, estimate them back, compare.
     EvalSynthesis(eval_synthesis::EvalSynthesisArgs),

@@ -1,6 +1,7 @@
-//! Landmark accuracy against dlib's 68-point annotations (iBUG 300-W scheme): the normalised
-//! mean error (NME) of the located feature points over the points both schemes share,
-//! divided by the inter-ocular distance (outer eye corners, dlib 36-45, as in 300-W).
+//! Landmark accuracy against 68-point annotations (iBUG 300-W scheme; dlib XML or PTS files,
+//! [`super::annotations`]): the normalised mean error (NME) of the located feature points over
+//! the points both schemes share, divided by the inter-ocular distance (outer eye corners,
+//! 36-45, as in 300-W).
 //!
 //! Shared points ([`DLIB_MAP`]): chin 8 = 2.1; brows 17/19/21 = 4.6/4.4/4.2 and
 //! 22/24/26 = 4.1/4.3/4.5 (dlib's brow points lie on the brow's upper edge); eye corners
@@ -9,15 +10,13 @@
 //! alar bases 31/35 = 9.4/9.5; outer lips 48/54/51/57 = 8.4/8.3/8.1/8.2, Cupid's bow
 //! 50/52 = 8.9/8.10; inner lips 60/64/62/66 = 2.5/2.4/2.2/2.3.
 
-use std::path::{Path, PathBuf};
-
 use glam::Vec2;
 
+use super::annotations::AnnotatedFace;
 use super::detect::Detection;
 use super::geometry::Rect;
 use super::pipeline::Estimator;
 use super::points::FeaturePoints;
-use super::EstimateError;
 use crate::fap::tables::{fp, FeaturePointId};
 
 /// MPEG-4 point = mean of these dlib (0-based) landmarks.
@@ -53,70 +52,8 @@ pub static DLIB_MAP: &[(FeaturePointId, &[usize])] = &[
     (fp(2, 3), &[66]),
 ];
 
-/// One annotated face.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DlibFace {
-    /// Image file, relative to the XML's folder.
-    pub image: String,
-    /// Face box.
-    pub rect: Rect,
-    /// The 68 parts (None when absent).
-    pub parts: Vec<Option<Vec2>>,
-}
-
-fn attr(tag: &str, name: &str) -> Option<String> {
-    for q in ['\'', '"'] {
-        let key = format!("{name}={q}");
-        if let Some(i) = tag.find(&key) {
-            let rest = tag.get(i + key.len()..)?;
-            return rest.find(q).and_then(|j| rest.get(..j)).map(str::to_string);
-        }
-    }
-    None
-}
-
-/// Parse dlib's image-metadata XML (`<image file=..><box top left width height><part name x
-/// y/>..`). Tolerant of layout; errors name the file and line.
-pub fn parse_dlib_xml(text: &str, path: &Path) -> Result<Vec<DlibFace>, EstimateError> {
-    let bad = |line: usize, what: &str| EstimateError::PointsFile {
-        path: path.to_path_buf(),
-        reason: format!("line {line}: {what}"),
-    };
-    let mut faces = Vec::new();
-    let mut image: Option<String> = None;
-    for (n, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.starts_with("<image ") {
-            image = Some(attr(l, "file").ok_or_else(|| bad(n + 1, "<image> without file"))?);
-        } else if l.starts_with("<box ") {
-            let num = |k: &str| -> Result<f32, EstimateError> {
-                attr(l, k)
-                    .and_then(|v| v.parse::<f32>().ok())
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| bad(n + 1, "bad <box> attribute"))
-            };
-            let (t, le, w, h) = (num("top")?, num("left")?, num("width")?, num("height")?);
-            let img = image.clone().ok_or_else(|| bad(n + 1, "<box> outside <image>"))?;
-            faces.push(DlibFace {
-                image: img,
-                rect: Rect { x0: le, y0: t, x1: le + w, y1: t + h },
-                parts: vec![None; 68],
-            });
-        } else if l.starts_with("<part ") {
-            let face = faces.last_mut().ok_or_else(|| bad(n + 1, "<part> outside <box>"))?;
-            let idx: usize = attr(l, "name").and_then(|v| v.parse().ok()).ok_or_else(|| bad(n + 1, "bad part name"))?;
-            let x: f32 = attr(l, "x").and_then(|v| v.parse().ok()).ok_or_else(|| bad(n + 1, "bad part x"))?;
-            let y: f32 = attr(l, "y").and_then(|v| v.parse().ok()).ok_or_else(|| bad(n + 1, "bad part y"))?;
-            if let Some(slot) = face.parts.get_mut(idx) {
-                *slot = Some(Vec2::new(x, y));
-            }
-        }
-    }
-    Ok(faces)
-}
-
-/// The dlib face's MPEG-4 points per [`DLIB_MAP`].
-pub fn dlib_points(face: &DlibFace) -> FeaturePoints {
+/// The annotated face's MPEG-4 points per [`DLIB_MAP`].
+pub fn dlib_points(face: &AnnotatedFace) -> FeaturePoints {
     let mut out = FeaturePoints::default();
     for (id, idx) in DLIB_MAP {
         let pts: Option<Vec<Vec2>> = idx.iter().map(|&i| face.parts.get(i).copied().flatten()).collect();
@@ -128,7 +65,7 @@ pub fn dlib_points(face: &DlibFace) -> FeaturePoints {
 }
 
 /// Inter-ocular distance (outer eye corners 36-45).
-pub fn interocular(face: &DlibFace) -> Option<f32> {
+pub fn interocular(face: &AnnotatedFace) -> Option<f32> {
     let (a, b) = (face.parts.get(36).copied().flatten()?, face.parts.get(45).copied().flatten()?);
     Some(a.distance(b)).filter(|d| *d > 0.0)
 }
@@ -138,7 +75,7 @@ pub fn interocular(face: &DlibFace) -> Option<f32> {
 pub struct FaceResult {
     /// Image file.
     pub image: String,
-    /// Face index in the XML.
+    /// Face index in its set.
     pub index: usize,
     /// Whether the detector found the face (else the dlib box seeded the mesh).
     pub detected: bool,
@@ -176,17 +113,13 @@ pub fn detection_from_box(r: &Rect) -> Detection {
     }
 }
 
-/// Evaluate `est` on every face of a dlib XML file (images resolved beside it).
-pub fn evaluate(est: &Estimator, xml: &Path) -> Result<EvalReport, EstimateError> {
-    let text = String::from_utf8(crate::io::read_file(xml)?)
-        .map_err(|_| EstimateError::PointsFile { path: xml.to_path_buf(), reason: "not UTF-8".into() })?;
-    let faces = parse_dlib_xml(&text, xml)?;
-    let dir = xml.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+/// Evaluate `est` on annotated faces (images already resolved).
+pub fn evaluate(est: &Estimator, faces: &[AnnotatedFace]) -> EvalReport {
     let mut results = Vec::new();
-    let mut cache: Option<(String, image::RgbImage)> = None;
+    let mut cache: Option<(&std::path::Path, image::RgbImage)> = None;
     for (index, face) in faces.iter().enumerate() {
         let mut res = FaceResult {
-            image: face.image.clone(),
+            image: face.image.display().to_string(),
             index,
             detected: false,
             nme: None,
@@ -194,10 +127,10 @@ pub fn evaluate(est: &Estimator, xml: &Path) -> Result<EvalReport, EstimateError
             error: None,
         };
         let img = match &cache {
-            Some((name, img)) if *name == face.image => img.clone(),
-            _ => match super::read_photo(&dir.join(&face.image)) {
+            Some((path, img)) if *path == face.image.as_path() => img.clone(),
+            _ => match super::read_photo(&face.image) {
                 Ok(img) => {
-                    cache = Some((face.image.clone(), img.clone()));
+                    cache = Some((&face.image, img.clone()));
                     img
                 }
                 Err(e) => {
@@ -245,26 +178,24 @@ pub fn evaluate(est: &Estimator, xml: &Path) -> Result<EvalReport, EstimateError
             per_point.push((*id, e.iter().sum::<f32>() / e.len() as f32));
         }
     }
-    Ok(EvalReport { method: est.options.method.name().into(), faces: results, mean_nme, median_nme, per_point })
+    EvalReport { method: est.options.method.name().into(), faces: results, mean_nme, median_nme, per_point }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::estimate::annotations::parse_dlib_xml;
+    use std::path::Path;
 
     #[test]
-    fn parses_dlib_xml() {
+    fn maps_dlib_parts_to_feature_points() {
         let xml = "<images>\n<image file='a.jpg'>\n<box top='10' left='20' width='30' height='40'>\n\
                    <part name='36' x='25' y='20'/>\n<part name='45' x='45' y='20'/>\n<part name='08' x='35' y='48'/>\n\
                    </box>\n</image>\n</images>\n";
-        let f = parse_dlib_xml(xml, Path::new("t.xml")).unwrap();
-        assert_eq!(f.len(), 1);
-        assert_eq!(f[0].rect, Rect { x0: 20.0, y0: 10.0, x1: 50.0, y1: 50.0 });
+        let f = parse_dlib_xml(xml, Path::new("t.xml"), Path::new(".")).unwrap();
         assert_eq!(interocular(&f[0]), Some(20.0));
         let p = dlib_points(&f[0]);
         assert_eq!(p.get(fp(2, 1)), Some(Vec2::new(35.0, 48.0)));
         assert_eq!(p.get(fp(3, 8)), Some(Vec2::new(25.0, 20.0)));
-        let e = parse_dlib_xml("<part name='1' x='1' y='2'/>", Path::new("t.xml")).unwrap_err();
-        assert!(e.to_string().contains("line 1"));
     }
 }
