@@ -93,11 +93,13 @@ fn human_builtin_set_keeps_its_floor() {
     // up there, and the chin, now read 0.09 px down instead of 4.4 px up (oracle 0.02), adds
     // its 3 units to the lip measured relative to it. The mid lips and the lower lids by their
     // contours (`estimate::lips`, `estimate::lids`, session 12): 32 -> 36 within, 18 -> 12
-    // spurious (outer lips 0 -> 2 of 2, eyelids 5 -> 7 of 8 within and 7 -> 1 spurious).
+    // spurious (outer lips 0 -> 2 of 2, eyelids 5 -> 7 of 8 within and 7 -> 1 spurious). Pitch
+    // checked against the registered pupil and the neutral's eye corners (`estimate::gaze`,
+    // session 13): 12 -> 8 spurious (squeeze's and brows_squeeze's eyeball pitch).
     check(
         &r,
         36,
-        12,
+        8,
         &[
             ("brows raise", 9, 0),
             ("brows squeeze", 2, 0),

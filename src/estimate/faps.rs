@@ -239,7 +239,8 @@ pub fn compute_frame(
         let contour = [0, 1].map(|eye| {
             super::gaze::contour_angles(neutral_extras.irises.as_ref(), current_extras.irises.as_ref(), eye)
         });
-        let mut eyes = super::gaze::gate(eyes, contour, opts.conjugate_gaze);
+        let fixed = [0, 1].map(|eye| super::gaze::fixed_pitch(neutral, current, current_extras.irises.as_ref(), eye));
+        let mut eyes = super::gaze::gate(eyes, contour, fixed, opts.conjugate_gaze);
         if !super::gaze::pitch_visible(neutral, current) {
             eyes.iter_mut().flatten().for_each(|a| a[1] = 0.0);
         }
