@@ -90,7 +90,21 @@ pub struct RefineOptions {
     /// Smallest correlation of a tracked rigid point for that map: a lid that closes over an
     /// eye corner's patch (0.74-0.90 in the mask's blinks) pulls the corner down.
     pub rigid_min_correlation: f32,
+    /// Head pitch needs the picture's evidence: where the tracked rigid points measured a nod
+    /// ([`RefineReport::nod`]), the pose fit's pitch is kept only when that nod is at least
+    /// this fraction of the inner-eye distance and points the same way; otherwise the pitch of
+    /// the neutral is kept (head_pitch 0). The pose fit follows landmarks that a smile, a
+    /// squeeze or a blink deform (3,500-5,700 AU of pitch the head never made), while the
+    /// nose against the eye corners moves only when the head turns about its ear-to-ear axis.
+    /// None: the pose fit's pitch as it is.
+    pub pitch_min_nod: Option<f32>,
 }
+
+/// [`RefineOptions::pitch_min_nod`]'s default. On the synthesis renders (480 px, both
+/// avatars) a head pitch of 5,000-8,000 AU shows a nod of 0.0175-0.027 (about 3.5e-6 per AU,
+/// so the 3,000 AU dead band is about 0.011), expressions without head motion 0.006 or less,
+/// yawed heads up to 0.013 (`docs/synthesis-eval.md`, session 13).
+pub const PITCH_MIN_NOD: f32 = 0.008;
 
 impl Default for RefineOptions {
     fn default() -> Self {
@@ -109,6 +123,7 @@ impl Default for RefineOptions {
             lids: Some(LidOptions::default()),
             chin_tracked_registration: true,
             rigid_min_correlation: 0.95,
+            pitch_min_nod: Some(PITCH_MIN_NOD),
         }
     }
 }
@@ -120,6 +135,11 @@ pub struct RefineReport {
     pub tracked: Vec<FeaturePointId>,
     /// Points left at the landmark position, with why.
     pub kept: Vec<(FeaturePointId, String)>,
+    /// The nod the tracked rigid points show (`tracked_forward`): how far the nose points sit
+    /// below the map fitted to all of them against the eye corners, as a fraction of the
+    /// neutral inner-eye distance (positive: the nose went down). None when it was not
+    /// measured (no contour pass, fewer than three rigid points tracked, or no nose point).
+    pub nod: Option<f32>,
 }
 
 /// A grey picture, one f32 per pixel (0..255).
@@ -607,6 +627,7 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
         if let Some((m, n)) = tracked {
             let eyes = neutral.get(fp(3, 11)).zip(neutral.get(fp(3, 12))).map(|(a, b)| a.distance(b));
             nod = n.zip(eyes);
+            report.nod = nod.and_then(|(n, e)| (e > 0.0).then_some(n / e));
             through = m;
         }
     }

@@ -117,6 +117,7 @@ where
 pub struct Refiner {
     pyramid: Pyramid,
     points: FeaturePoints,
+    neutral_head: Option<[f32; 3]>,
     registration: Registration,
     options: RefineOptions,
 }
@@ -129,7 +130,13 @@ impl Refiner {
         registration: Registration,
         options: RefineOptions,
     ) -> Refiner {
-        Refiner { pyramid: Pyramid::new(img, options.levels), points: neutral.points.clone(), registration, options }
+        Refiner {
+            pyramid: Pyramid::new(img, options.levels),
+            points: neutral.points.clone(),
+            neutral_head: neutral.head,
+            registration,
+            options,
+        }
     }
 
     /// Move the located points of `photo` that patch tracking finds better to their tracked
@@ -140,12 +147,33 @@ impl Refiner {
         let (points, report) =
             refine_points(&self.pyramid, &self.points, &pyramid, &photo.points.points, map, &self.options);
         photo.points.points = points;
+        if let (Some(min), Some(nod)) = (self.options.pitch_min_nod, report.nod) {
+            if let Some(note) = pitch_without_nod(&mut photo.points.head, self.neutral_head, nod, min) {
+                photo.points.messages.push(note);
+            }
+        }
         photo.points.messages.push(format!(
             "patch tracking against the neutral picture moved {} of {} points",
             report.tracked.len(),
             report.tracked.len() + report.kept.len()
         ));
     }
+}
+
+/// Give `head` the neutral's pitch when the measured `nod` (a fraction of the inner-eye
+/// distance, [`super::refine::RefineReport::nod`]) is under `min` or points against the pose
+/// fit's pitch ([`RefineOptions::pitch_min_nod`]); the note says so.
+fn pitch_without_nod(head: &mut Option<[f32; 3]>, neutral: Option<[f32; 3]>, nod: f32, min: f32) -> Option<String> {
+    let (Some(h), Some(n)) = (head.as_mut(), neutral) else { return None };
+    let pitch = h[0] - n[0];
+    if nod.abs() >= min && nod * pitch > 0.0 || pitch == 0.0 {
+        return None;
+    }
+    h[0] = n[0];
+    Some(format!(
+        "head pitch {:.0} AU not sent: the tracked nose moved {nod:+.4} of the eye distance against the eyes (at least {min} the same way needed)",
+        pitch / 1e-5
+    ))
 }
 
 /// Points with the canonical neutral computed without a mesh (for `--points` input).
@@ -263,4 +291,28 @@ pub fn build_sequence(
         }
     }
     (seq, report, failed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pitch_without_nod;
+
+    #[test]
+    fn pitch_is_kept_only_with_a_nod_the_same_way() {
+        let neutral = Some([0.10, 0.2, 0.3]);
+        // Pitched down by 0.08 rad with the nose 0.02 of the eye distance down: kept.
+        let mut h = Some([0.18, 0.25, 0.3]);
+        assert_eq!(pitch_without_nod(&mut h, neutral, 0.02, 0.008), None);
+        assert_eq!(h, Some([0.18, 0.25, 0.3]));
+        // The same pitch with no nod, or a nod the other way: the neutral's pitch, yaw kept.
+        for nod in [0.001, -0.02] {
+            let mut h = Some([0.18, 0.25, 0.3]);
+            let note = pitch_without_nod(&mut h, neutral, nod, 0.008).unwrap();
+            assert!(note.starts_with("head pitch 8000 AU not sent"), "{note}");
+            assert_eq!(h, Some([0.10, 0.25, 0.3]));
+        }
+        // Nothing to compare without a neutral pose.
+        let mut h = Some([0.18, 0.25, 0.3]);
+        assert_eq!(pitch_without_nod(&mut h, None, 0.0, 0.008), None);
+    }
 }
