@@ -52,14 +52,17 @@ fn builtin_set_keeps_its_floor() {
     // The chin by its lower contour (`estimate::chin`): 22 -> 25 within, 27 -> 24 spurious, the
     // jaw 0 -> 2 of 2 within. The mid lips and the lower lids by their contours
     // (`estimate::lips`, `estimate::lids`, 22 Dec 2026, session 12): 24 -> 19 spurious (the jaw
-    // cases' raise_b_midlip_o gone), raise_bottom_lip 0.72 -> 0.85.
+    // cases' raise_b_midlip_o gone), raise_bottom_lip 0.72 -> 0.85. The upper lids by their
+    // edges and the lower lids' skin side (`estimate::lids`, session 13): 25 -> 26 within,
+    // 19 -> 17 spurious (eyelids 4 -> 5 within, 7 -> 5 spurious; the blink's close_b_r 0.31 ->
+    // 0.82).
     check(
         &r,
-        25,
-        19,
+        26,
+        17,
         &[
             ("gaze", 4, 0),
-            ("eyelids", 4, 7),
+            ("eyelids", 5, 5),
             ("head", 5, 5),
             ("lip corner raise", 5, 2),
             ("lip stretch/squeeze", 4, 0),
@@ -74,8 +77,9 @@ fn heldout_set_keeps_its_floor() {
     let r = run(&heldout());
     assert_eq!(r.summary().driven, 24);
     // Before: 11 within, 33 spurious (gaze 28, eyelids 0 of 4 within); 13 -> 15 within with the
-    // lip corners by correlation search (22 Dec 2026).
-    check(&r, 15, 10, &[("gaze", 4, 0), ("eyelids", 2, 7), ("head", 6, 1)]);
+    // lip corners by correlation search (22 Dec 2026); 10 -> 9 spurious with the upper lids by
+    // their edges (session 13).
+    check(&r, 15, 9, &[("gaze", 4, 0), ("eyelids", 2, 6), ("head", 6, 1)]);
 }
 
 // The human sample (samples/human.wrl): drawn brows and lip line that patch tracking against
@@ -93,15 +97,20 @@ fn human_builtin_set_keeps_its_floor() {
     // up there, and the chin, now read 0.09 px down instead of 4.4 px up (oracle 0.02), adds
     // its 3 units to the lip measured relative to it. The mid lips and the lower lids by their
     // contours (`estimate::lips`, `estimate::lids`, session 12): 32 -> 36 within, 18 -> 12
-    // spurious (outer lips 0 -> 2 of 2, eyelids 5 -> 7 of 8 within and 7 -> 1 spurious).
+    // spurious (outer lips 0 -> 2 of 2, eyelids 5 -> 7 of 8 within and 7 -> 1 spurious). The
+    // upper lids by their edges (session 13): 12 -> 13 spurious, eyelids 1 -> 2: look_down's
+    // upper lids read 190 / 198 where the iris model's read 174 on one eye; the human's rig
+    // does lower its lids by 98 units when it looks down (the oracle), the edge reads about
+    // twice that. Every other cell loses spurious FAPs (mask 19 -> 17, held-out 10 -> 9 and
+    // 10 -> 6).
     check(
         &r,
         36,
-        12,
+        13,
         &[
             ("brows raise", 9, 0),
             ("brows squeeze", 2, 0),
-            ("eyelids", 7, 1),
+            ("eyelids", 7, 2),
             ("lip stretch/squeeze", 6, 0),
             ("outer lips", 2, 1),
         ],
@@ -111,8 +120,9 @@ fn human_builtin_set_keeps_its_floor() {
 #[test]
 fn human_heldout_set_keeps_its_floor() {
     let r = run_on(HUMAN, &heldout(), &EvalOptions::default());
-    // 12 -> 10 spurious with the lower lids by their edges (`estimate::lids`, session 12).
-    check(&r, 18, 10, &[]);
+    // 12 -> 10 spurious with the lower lids by their edges (`estimate::lids`, session 12); 10 -> 6
+    // with the upper lids by theirs (session 13).
+    check(&r, 18, 6, &[]);
 }
 
 /// The expression groups the oracle's points carry (it has no iris and no head pose).

@@ -71,6 +71,28 @@ fn ncc(a: &[f32], b: &[f32]) -> Option<f32> {
     (d > 1e-3).then(|| sab / d)
 }
 
+/// Which slope extremum of the neutral profile is the contour, and which part of the profile
+/// around it is matched ([`contour_shift_with`]); lengths are fractions of the neutral mouth
+/// width, as in [`ContourOptions`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeChoice {
+    /// The contour is the first local extremum of the slope, from the top of the range, that
+    /// reaches this fraction of the steepest slope in the range (1 or more: the steepest).
+    pub first_of: f32,
+    /// The matched window reaches this far above the contour...
+    pub before: f32,
+    /// ... and this far below it.
+    pub after: f32,
+}
+
+impl EdgeChoice {
+    /// The steepest slope, matched over [`ContourOptions::half_window`] either side
+    /// ([`contour_shift`]).
+    pub fn steepest(opts: &ContourOptions) -> EdgeChoice {
+        EdgeChoice { first_of: 1.0, before: opts.half_window, after: opts.half_window }
+    }
+}
+
 /// How far (neutral-frame pixels, + down the face) a contour moved from the neutral picture
 /// `gn` to the current one `gc`, and the match's correlation. The contour is the steepest
 /// fall (bright above, darker below; or rise, [`ContourOptions::rise`]) of the neutral profile within
@@ -87,34 +109,56 @@ pub fn contour_shift(
     forward: Affine2,
     opts: &ContourOptions,
 ) -> Option<(f32, f32)> {
+    contour_shift_with(gn, gc, anchor, down, width, forward, opts, &EdgeChoice::steepest(opts))
+}
+
+/// [`contour_shift`] with the contour and the matched window chosen by `edge`
+/// ([`ContourOptions::half_window`] is then not used): a lid's edge is matched mostly on its
+/// skin side, which moves with the lid, and little on the eye's side, whose content changes
+/// with gaze and blinks.
+#[allow(clippy::too_many_arguments)]
+pub fn contour_shift_with(
+    gn: &Grey,
+    gc: &Grey,
+    anchor: Vec2,
+    down: Vec2,
+    width: f32,
+    forward: Affine2,
+    opts: &ContourOptions,
+    edge: &EdgeChoice,
+) -> Option<(f32, f32)> {
     let down = down.try_normalize()?;
     if !(width > 4.0) {
         return None;
     }
     let px = |f: f32| (f * width).round().max(1.0) as usize;
-    let (above, below, half_window) = (px(opts.above), px(opts.below), px(opts.half_window));
+    let (above, below) = (px(opts.above), px(opts.below));
+    let (before, after) = (px(edge.before), px(edge.after));
     let (up, dn) = (px(opts.up), px(opts.down));
     let half_band = opts.half_band * width;
-    // The neutral profile and its steepest fall (bright chin above, darker below).
+    // The neutral profile and its contour (the steepest fall or rise, or the first one from
+    // the top that comes near it).
     let top = anchor - down * above as f32;
     let neutral = profile(gn, Affine2::IDENTITY, top, down, above + below + 1, half_band)?;
-    let (mut edge, mut fall) = (0usize, 0.0f32);
-    for t in 1..neutral.len().saturating_sub(1) {
-        let f = 0.5 * (neutral.get(t - 1)? - neutral.get(t + 1)?) * if opts.rise { -1.0 } else { 1.0 };
-        if f > fall {
-            (edge, fall) = (t, f);
-        }
-    }
+    let sign = if opts.rise { -1.0 } else { 1.0 };
+    let slopes: Vec<f32> = (1..neutral.len().saturating_sub(1))
+        .map(|t| Some(0.5 * (neutral.get(t - 1)? - neutral.get(t + 1)?) * sign))
+        .collect::<Option<_>>()?;
+    let fall = slopes.iter().copied().fold(0.0f32, f32::max);
     if fall < opts.min_fall {
         return None;
     }
+    let floor = fall * edge.first_of.min(1.0);
+    let next = |i: usize| slopes.get(i + 1).copied().unwrap_or(f32::NEG_INFINITY);
+    let edge_at = 1 + slopes.iter().enumerate().position(|(i, &f)| f >= floor && f >= next(i))?;
     // The window around it, in the neutral picture and in the current one over the shifts.
-    let w0 = top + down * (edge as f32 - half_window as f32);
-    let window = profile(gn, Affine2::IDENTITY, w0, down, 2 * half_window + 1, half_band)?;
+    let len = before + after + 1;
+    let w0 = top + down * (edge_at as f32 - before as f32);
+    let window = profile(gn, Affine2::IDENTITY, w0, down, len, half_band)?;
     let from = w0 - down * up as f32;
-    let current = profile(gc, forward, from, down, 2 * half_window + 1 + up + dn, half_band)?;
+    let current = profile(gc, forward, from, down, len + up + dn, half_band)?;
     let scores: Vec<Option<f32>> =
-        (0..=up + dn).map(|s| current.get(s..s + 2 * half_window + 1).and_then(|c| ncc(&window, c))).collect();
+        (0..=up + dn).map(|s| current.get(s..s + len).and_then(|c| ncc(&window, c))).collect();
     let (best, c) =
         scores.iter().enumerate().filter_map(|(i, c)| Some((i, (*c)?))).max_by(|a, b| a.1.total_cmp(&b.1))?;
     // A best match at either end of the range is no peak: the contour left the range, or

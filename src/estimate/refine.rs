@@ -21,7 +21,7 @@ use image::RgbImage;
 
 use super::canonical::RIGID_POINTS;
 use super::chin::ChinOptions;
-use super::contour::{contour_shift, ContourOptions};
+use super::contour::{contour_shift_with, ContourOptions, EdgeChoice};
 use super::geometry::fit_similarity;
 use super::lids::LidOptions;
 use super::lips::LipOptions;
@@ -572,8 +572,8 @@ fn tracked_forward(scene: &Scene, down: Vec2) -> Option<(Affine2, Option<f32>)> 
     Some((m, nod))
 }
 
-/// Move the chin (2.1), the outer mid lips (8.1, 8.2) and the lower lids (3.3, 3.4) of `out` along the face's vertical
-/// to where their contours moved ([`super::contour::contour_shift`], measured through the map
+/// Move the chin (2.1), the outer mid lips (8.1, 8.2) and the lids (3.1-3.4) of `out` along the face's vertical
+/// to where their contours moved ([`super::contour::contour_shift_with`], measured through the map
 /// fitted to the tracked rigid points, or `forward` without it), keeping their registered
 /// positions across. `forward` is the registration's own map (neutral onto current), through
 /// which the FAPs will read the points: each is placed so that it reads its contour's motion.
@@ -588,18 +588,20 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
     let down = if down.y < 0.0 { -down } else { down };
     let (Some(a), Some(b)) = (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) else { return };
     let mouth = a.distance(b);
-    let mut features: Vec<(FeaturePointId, ContourOptions, f32)> = Vec::new();
+    let mut features: Vec<(FeaturePointId, ContourOptions, Vec<EdgeChoice>, f32)> = Vec::new();
     if let Some(c) = &refine.chin {
-        features.push((fp(2, 1), c.contour, c.max_nod));
+        features.push((fp(2, 1), c.contour, vec![EdgeChoice::steepest(&c.contour)], c.max_nod));
     }
     if let Some(m) = &refine.lips {
-        features.push((fp(8, 1), m.upper, m.max_nod));
-        features.push((fp(8, 2), m.lower, m.max_nod));
+        features.push((fp(8, 1), m.upper, vec![EdgeChoice::steepest(&m.upper)], m.max_nod));
+        features.push((fp(8, 2), m.lower, vec![EdgeChoice::steepest(&m.lower)], m.max_nod));
     }
     // The lids lie at the eye corners' depth: a nod moves them with the corners.
     if let Some(m) = &refine.lids {
-        features.push((fp(3, 3), m.lower, f32::INFINITY));
-        features.push((fp(3, 4), m.lower, f32::INFINITY));
+        let upper = m.upper.iter().flat_map(|u| [(fp(3, 1), u), (fp(3, 2), u)]);
+        for (id, lid) in [(fp(3, 3), &m.lower), (fp(3, 4), &m.lower)].into_iter().chain(upper) {
+            features.push((id, lid.contour, lid.edges(), f32::INFINITY));
+        }
     }
     let (mut through, mut nod) = (forward, None);
     if refine.chin_tracked_registration {
@@ -611,7 +613,7 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
         }
     }
     let back = forward.inverse();
-    for (id, contour, max_nod) in features {
+    for (id, contour, edges, max_nod) in features {
         let (Some(p), Some(q)) = (neutral.get(id), out.get(id)) else { continue };
         if let Some((n, eyes)) = nod {
             if n.abs() > max_nod * eyes {
@@ -619,7 +621,9 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
                 continue;
             }
         }
-        let Some((shift, _)) = contour_shift(gn, gc, p, down, mouth, through, &contour) else {
+        let Some((shift, _)) =
+            edges.iter().find_map(|e| contour_shift_with(gn, gc, p, down, mouth, through, &contour, e))
+        else {
             report.kept.push((id, "contour not seen or not matched".into()));
             continue;
         };
