@@ -177,6 +177,9 @@ fn profiles(
     Ok(())
 }
 
+/// (case, eye, FAP, value sent, the value read with each setting).
+type Row = (String, usize, u8, Option<i32>, Vec<f32>);
+
 /// Lid FAPs 19-22 of every case by the iris model's points (through the located points'
 /// registration, as the pipeline reads them) or by the lids' edges through the true map,
 /// over a few edge settings: driven within 0.7-1.4 and spurious beyond 120, per setting.
@@ -214,8 +217,7 @@ fn sweep(
         vec![l1, lower(1.0, 0.03, 0.06)],
         vec![l1, lower(1.0, 0.02, 0.08)],
     ];
-    // (case, eye, fap, sent, per-setting values)
-    let mut rows: Vec<(String, usize, u8, Option<i32>, Vec<f32>)> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     for case in cases {
         let neutral_case = Case { name: "n".into(), faps: Vec::new(), ..case.clone() };
         let on = oracle.case_points(avatar, &neutral_case, opts.side, &opts.play)?;
