@@ -295,24 +295,69 @@ fn variants(
     cases: &[Case],
 ) -> Result<(), Box<dyn std::error::Error>> {
     use fba::estimate::lids::{LidEdge, LidOptions};
-    let upper1 = LidEdge { skin_side: None, ..LidEdge::UPPER };
     let skin = |first_of: f32, before: f32, after: f32| Some(EdgeChoice { first_of, before, after });
-    let up = |c: f32, e: Option<EdgeChoice>| LidEdge {
-        contour: ContourOptions { min_correlation: c, ..ContourOptions::UPPER_LID },
-        skin_side: e,
-        ..LidEdge::UPPER
+    let with = |c: ContourOptions, w: f32| LidEdge {
+        contour: c,
+        whole: EdgeChoice { first_of: 1.0, before: w, after: w },
+        skin_side: None,
     };
+    let u = ContourOptions::UPPER_LID;
     let settings: Vec<(&str, Option<LidOptions>)> = vec![
         ("session 12", Some(LidOptions { lower: LidEdge { skin_side: None, ..LidEdge::LOWER }, upper: None })),
-        ("lower 2-stage", Some(LidOptions { lower: LidEdge::LOWER, upper: None })),
-        ("upper whole (default)", Some(LidOptions { lower: LidEdge::LOWER, upper: Some(upper1) })),
+        ("default", Some(LidOptions::default())),
         (
-            "B skin 0.5/.04/.02 c0.95",
-            Some(LidOptions { lower: LidEdge::LOWER, upper: Some(up(0.95, skin(0.5, 0.04, 0.02))) }),
+            "upper above 0.08",
+            Some(LidOptions { upper: Some(with(ContourOptions { above: 0.08, ..u }, 0.06)), ..LidOptions::default() }),
         ),
-        ("C skin 1.0/.06/.02", Some(LidOptions { lower: LidEdge::LOWER, upper: Some(up(0.9, skin(1.0, 0.06, 0.02))) })),
-        ("D skin 0.5/.06/.03", Some(LidOptions { lower: LidEdge::LOWER, upper: Some(up(0.9, skin(0.5, 0.06, 0.03))) })),
-        ("E whole c0.95", Some(LidOptions { lower: LidEdge::LOWER, upper: Some(up(0.95, None)) })),
+        ("upper window 0.04", Some(LidOptions { upper: Some(with(u, 0.04)), ..LidOptions::default() })),
+        ("upper window 0.08", Some(LidOptions { upper: Some(with(u, 0.08)), ..LidOptions::default() })),
+        (
+            "upper up 0.04 down 0.1",
+            Some(LidOptions {
+                upper: Some(with(ContourOptions { up: 0.04, down: 0.1, ..u }, 0.06)),
+                ..LidOptions::default()
+            }),
+        ),
+        ("lower 2-stage, no upper", Some(LidOptions { upper: None, ..LidOptions::default() })),
+        (
+            "+ skin side 0.5 .04/.02",
+            Some(LidOptions {
+                upper: Some(LidEdge { skin_side: skin(0.5, 0.04, 0.02), ..LidEdge::UPPER }),
+                ..LidOptions::default()
+            }),
+        ),
+        (
+            "+ skin side 0.5 .04/.02 c0.95",
+            Some(LidOptions {
+                upper: Some(LidEdge {
+                    contour: ContourOptions { min_correlation: 0.95, ..u },
+                    skin_side: skin(0.5, 0.04, 0.02),
+                    ..LidEdge::UPPER
+                }),
+                ..LidOptions::default()
+            }),
+        ),
+        (
+            "+ skin side 1.0 .06/.02",
+            Some(LidOptions {
+                upper: Some(LidEdge { skin_side: skin(1.0, 0.06, 0.02), ..LidEdge::UPPER }),
+                ..LidOptions::default()
+            }),
+        ),
+        (
+            "+ skin side 0.5 .06/.03",
+            Some(LidOptions {
+                upper: Some(LidEdge { skin_side: skin(0.5, 0.06, 0.03), ..LidEdge::UPPER }),
+                ..LidOptions::default()
+            }),
+        ),
+        (
+            "upper c0.95",
+            Some(LidOptions {
+                upper: Some(with(ContourOptions { min_correlation: 0.95, ..u }, 0.06)),
+                ..LidOptions::default()
+            }),
+        ),
     ];
     for (name, lids) in settings {
         let o = EvalOptions { refine: Some(RefineOptions { lids, ..RefineOptions::default() }), ..opts.clone() };
