@@ -8,6 +8,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fba::estimate::iris::IrisModel;
+use fba::estimate::lids::{LidEdge, LidOptions};
 use fba::estimate::mesh::FaceMesh;
 use fba::estimate::model::ModelPaths;
 use fba::estimate::refine::RefineOptions;
@@ -91,6 +92,20 @@ fn bench(c: &mut Criterion) {
     cpu(c, "stage_refine_640x480_lk_corners_cpu", || {
         let mut p = current.clone();
         refiner_lk.refine(&mut p, &moved);
+        p
+    });
+    // A/B: the lids as in session 12 (the lower lids over their whole window only, the upper
+    // lids as located; `estimate::lids`).
+    let lids12 = LidOptions { lower: LidEdge { skin_side: None, ..LidEdge::LOWER }, upper: None };
+    let refiner_lids = Refiner::new(
+        &img,
+        &neutral.points,
+        opts.registration,
+        RefineOptions { lids: Some(lids12), ..RefineOptions::default() },
+    );
+    cpu(c, "stage_refine_640x480_session12_lids_cpu", || {
+        let mut p = current.clone();
+        refiner_lids.refine(&mut p, &moved);
         p
     });
 }
