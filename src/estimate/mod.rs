@@ -16,6 +16,7 @@
 //! [`faps::compute_frame`]. [`Estimator`] chains them; [`points::PointsFile`] is the JSON
 //! form of located points (written by the tool, accepted back with `--points`).
 
+pub mod brows;
 pub mod canonical;
 pub mod chin;
 pub mod contour;

@@ -19,6 +19,7 @@
 use glam::{Affine2, Mat2, Vec2};
 use image::RgbImage;
 
+use super::brows::{BrowOptions, BROW_POINTS};
 use super::canonical::RIGID_POINTS;
 use super::chin::ChinOptions;
 use super::contour::{contour_shift, ContourOptions};
@@ -83,6 +84,10 @@ pub struct RefineOptions {
     /// Move the lower lids (3.3, 3.4) along the face's vertical by the motion of their edges
     /// ([`super::lids`]); None: the located lids.
     pub lids: Option<LidOptions>,
+    /// Move the brows (4.1-4.6) that patch tracking left at their landmarks along the face's
+    /// vertical by the motion of the brow ridge's shading ([`super::brows`]), unless the head
+    /// nods; None: those brows keep their landmarks.
+    pub brows: Option<BrowOptions>,
     /// Measure the chin's contour through a map fitted to the registration's rigid points
     /// tracked by patch (the landmarks of the eye corners and the nose move when the jaw
     /// opens); false: through the registration of the located points.
@@ -107,6 +112,7 @@ impl Default for RefineOptions {
             chin: Some(ChinOptions::default()),
             lips: Some(LipOptions::default()),
             lids: Some(LidOptions::default()),
+            brows: Some(BrowOptions::default()),
             chin_tracked_registration: true,
             rigid_min_correlation: 0.95,
         }
@@ -528,7 +534,7 @@ pub fn refine_points(
     if let Some(m) = &opts.mouth_extent {
         along_mouth(&scene, m, &mut out, &mut report);
     }
-    if opts.chin.is_some() || opts.lips.is_some() || opts.lids.is_some() {
+    if opts.chin.is_some() || opts.lips.is_some() || opts.lids.is_some() || opts.brows.is_some() {
         contours(&scene, &mut out, &mut report);
     }
     (out, report)
@@ -572,7 +578,8 @@ fn tracked_forward(scene: &Scene, down: Vec2) -> Option<(Affine2, Option<f32>)> 
     Some((m, nod))
 }
 
-/// Move the chin (2.1), the outer mid lips (8.1, 8.2) and the lower lids (3.3, 3.4) of `out` along the face's vertical
+/// Move the chin (2.1), the outer mid lips (8.1, 8.2), the lower lids (3.3, 3.4) and the brows
+/// that tracking left (4.1-4.6) of `out` along the face's vertical
 /// to where their contours moved ([`super::contour::contour_shift`], measured through the map
 /// fitted to the tracked rigid points, or `forward` without it), keeping their registered
 /// positions across. `forward` is the registration's own map (neutral onto current), through
@@ -601,6 +608,13 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
         features.push((fp(3, 3), m.lower, f32::INFINITY));
         features.push((fp(3, 4), m.lower, f32::INFINITY));
     }
+    // The brows that tracking moved follow their own patch (a drawn brow); those it left at
+    // their landmarks (smooth shading, or a patch that did not track back) follow the ridge.
+    if let Some(b) = &refine.brows {
+        for id in BROW_POINTS.into_iter().filter(|id| !report.tracked.contains(id)) {
+            features.push((id, b.ridge, b.max_nod));
+        }
+    }
     let (mut through, mut nod) = (forward, None);
     if refine.chin_tracked_registration {
         let tracked = tracked_forward(scene, down);
@@ -626,6 +640,7 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
         let across = (back.transform_point2(q) - p).dot(down.perp());
         let target = p + down * shift + down.perp() * across;
         out.set(id, forward.transform_point2(target));
+        report.kept.retain(|(k, _)| *k != id);
         report.tracked.push(id);
     }
 }
@@ -873,6 +888,47 @@ mod tests {
             refine_points(&a, &neutral, &b, &current, Affine2::IDENTITY, &RefineOptions { lips: None, ..opts });
         assert_eq!(out.get(top), Some(Vec2::new(100.4, 105.0)));
         assert_eq!(out.get(bottom), Some(Vec2::new(100.0, 133.0)));
+    }
+
+    #[test]
+    fn a_brow_that_tracking_leaves_follows_the_ridge() {
+        // A lit ridge falling linearly to the eye socket at y = 130 (the mask's brow, no drawn
+        // brow), the socket rising to the lid from 145; raised, the ridge's top 15 px higher.
+        let ridge = |top: f32| {
+            RgbImage::from_fn(200, 200, |_, y| {
+                let y = y as f32;
+                let v = match y {
+                    y if y < top => 220.0,
+                    y if y < 130.0 => 220.0 - 120.0 * (y - top) / (130.0 - top),
+                    y if y < 145.0 => 100.0,
+                    y => (100.0 + 4.0 * (y - 145.0)).min(160.0),
+                };
+                image::Rgb([v as u8; 3])
+            })
+        };
+        let (a, b) = (Pyramid::new(&ridge(100.0), 3), Pyramid::new(&ridge(85.0), 3));
+        let brow = fp(4, 1);
+        let neutral = points(&with_rigid(170.0, &[(brow, Vec2::new(100.0, 115.0))]));
+        // The landmark model saw nothing, and no tracked patch is accepted (no correlation
+        // reaches 1.01): the ridge decides.
+        let opts = RefineOptions {
+            min_correlation: 1.01,
+            chin: None,
+            lips: None,
+            lids: None,
+            chin_tracked_registration: false,
+            mouth_extent: None,
+            corner_search_over_mouth: 0.0,
+            ..RefineOptions::default()
+        };
+        let (out, report) = refine_points(&a, &neutral, &b, &neutral, Affine2::IDENTITY, &opts);
+        let got = out.get(brow).unwrap();
+        assert!((got.y - 100.0).abs() < 1.5 && (got.x - 100.0).abs() < 0.01, "{got} {report:?}");
+        assert!(report.tracked.contains(&brow) && report.kept.iter().all(|(id, _)| *id != brow), "{report:?}");
+        // Without the option the landmark stays.
+        let (out, _) =
+            refine_points(&a, &neutral, &b, &neutral, Affine2::IDENTITY, &RefineOptions { brows: None, ..opts });
+        assert_eq!(out.get(brow), Some(Vec2::new(100.0, 115.0)));
     }
 
     #[test]
