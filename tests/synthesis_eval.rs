@@ -52,12 +52,15 @@ fn builtin_set_keeps_its_floor() {
     // The chin by its lower contour (`estimate::chin`): 22 -> 25 within, 27 -> 24 spurious, the
     // jaw 0 -> 2 of 2 within. The mid lips and the lower lids by their contours
     // (`estimate::lips`, `estimate::lids`, 22 Dec 2026, session 12): 24 -> 19 spurious (the jaw
-    // cases' raise_b_midlip_o gone), raise_bottom_lip 0.72 -> 0.85.
+    // cases' raise_b_midlip_o gone), raise_bottom_lip 0.72 -> 0.85. The brows by the brow
+    // ridge's shading (`estimate::brows`, session 13): 25 -> 39 within, brows raise 0 -> 14 of
+    // 16 (median gain 0.26 -> 1.09).
     check(
         &r,
-        25,
+        39,
         19,
         &[
+            ("brows raise", 14, 0),
             ("gaze", 4, 0),
             ("eyelids", 4, 7),
             ("head", 5, 5),
@@ -74,8 +77,9 @@ fn heldout_set_keeps_its_floor() {
     let r = run(&heldout());
     assert_eq!(r.summary().driven, 24);
     // Before: 11 within, 33 spurious (gaze 28, eyelids 0 of 4 within); 13 -> 15 within with the
-    // lip corners by correlation search (22 Dec 2026).
-    check(&r, 15, 10, &[("gaze", 4, 0), ("eyelids", 2, 7), ("head", 6, 1)]);
+    // lip corners by correlation search (22 Dec 2026); 15 -> 18 with the brows by the brow
+    // ridge's shading (`estimate::brows`, session 13: brows_yawed 0.10-0.24 -> 0.73-1.09).
+    check(&r, 18, 10, &[("brows raise", 3, 0), ("gaze", 4, 0), ("eyelids", 2, 7), ("head", 6, 1)]);
 }
 
 // The human sample (samples/human.wrl): drawn brows and lip line that patch tracking against
@@ -93,13 +97,16 @@ fn human_builtin_set_keeps_its_floor() {
     // up there, and the chin, now read 0.09 px down instead of 4.4 px up (oracle 0.02), adds
     // its 3 units to the lip measured relative to it. The mid lips and the lower lids by their
     // contours (`estimate::lips`, `estimate::lids`, session 12): 32 -> 36 within, 18 -> 12
-    // spurious (outer lips 0 -> 2 of 2, eyelids 5 -> 7 of 8 within and 7 -> 1 spurious).
+    // spurious (outer lips 0 -> 2 of 2, eyelids 5 -> 7 of 8 within and 7 -> 1 spurious). The
+    // brow ridge's shading (`estimate::brows`, session 13) where tracking leaves a brow (the
+    // small rolled face's inner brows, 0.01 -> 0.9) or stops short: 36 -> 43 within, brows
+    // raise 9 -> 16 of 16.
     check(
         &r,
-        36,
+        43,
         12,
         &[
-            ("brows raise", 9, 0),
+            ("brows raise", 16, 0),
             ("brows squeeze", 2, 0),
             ("eyelids", 7, 1),
             ("lip stretch/squeeze", 6, 0),
@@ -112,7 +119,7 @@ fn human_builtin_set_keeps_its_floor() {
 fn human_heldout_set_keeps_its_floor() {
     let r = run_on(HUMAN, &heldout(), &EvalOptions::default());
     // 12 -> 10 spurious with the lower lids by their edges (`estimate::lids`, session 12).
-    check(&r, 18, 10, &[]);
+    check(&r, 18, 10, &[("brows raise", 3, 0)]);
 }
 
 /// The expression groups the oracle's points carry (it has no iris and no head pose).

@@ -11,8 +11,11 @@
 //! long enough to hold both the ridge's top and the socket (0.3 of the mouth width either side
 //! of the fall), the neutral profile's best match in the current one follows the ridge.
 //!
-//! Used only for the brows that patch tracking left at their landmarks: on a face with
-//! drawn brows (`samples/human.wrl`) tracking sees the brow itself.
+//! Used for the brows that patch tracking left at their landmarks, and to carry a tracked brow
+//! further the way its patch moved it (`super::refine`): on a face with drawn brows
+//! (`samples/human.wrl`) tracking sees the brow itself but stops short (raised brows read 0.55-0.88
+//! with tracking alone), and on the human's outer brows the ridge reads nothing while the
+//! patch follows the brow; on the mask's shading a patch that is accepted stops short too.
 
 use super::contour::ContourOptions;
 use crate::fap::tables::{fp, FeaturePointId};

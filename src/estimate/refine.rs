@@ -84,9 +84,10 @@ pub struct RefineOptions {
     /// Move the lower lids (3.3, 3.4) along the face's vertical by the motion of their edges
     /// ([`super::lids`]); None: the located lids.
     pub lids: Option<LidOptions>,
-    /// Move the brows (4.1-4.6) that patch tracking left at their landmarks along the face's
-    /// vertical by the motion of the brow ridge's shading ([`super::brows`]), unless the head
-    /// nods; None: those brows keep their landmarks.
+    /// Move the brows (4.1-4.6) along the face's vertical by the motion of the brow ridge's
+    /// shading ([`super::brows`]), unless the head nods: those that patch tracking left at
+    /// their landmarks, and those it moved less far than the ridge in the same direction;
+    /// None: the landmarks' or the patches' brows.
     pub brows: Option<BrowOptions>,
     /// Measure the chin's contour through a map fitted to the registration's rigid points
     /// tracked by patch (the landmarks of the eye corners and the nose move when the jaw
@@ -126,6 +127,16 @@ pub struct RefineReport {
     pub tracked: Vec<FeaturePointId>,
     /// Points left at the landmark position, with why.
     pub kept: Vec<(FeaturePointId, String)>,
+}
+
+impl RefineReport {
+    /// Note `id` as left where it was, unless an earlier pass already tracked it or said why
+    /// it was kept.
+    fn keep(&mut self, id: FeaturePointId, why: String) {
+        if !self.tracked.contains(&id) && self.kept.iter().all(|(k, _)| *k != id) {
+            self.kept.push((id, why));
+        }
+    }
 }
 
 /// A grey picture, one f32 per pixel (0..255).
@@ -595,24 +606,28 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
     let down = if down.y < 0.0 { -down } else { down };
     let (Some(a), Some(b)) = (neutral.get(fp(8, 3)), neutral.get(fp(8, 4))) else { return };
     let mouth = a.distance(b);
-    let mut features: Vec<(FeaturePointId, ContourOptions, f32)> = Vec::new();
+    // (point, contour, largest nod, whether the contour may only carry the point further the
+    // way it already moved).
+    let mut features: Vec<(FeaturePointId, ContourOptions, f32, bool)> = Vec::new();
     if let Some(c) = &refine.chin {
-        features.push((fp(2, 1), c.contour, c.max_nod));
+        features.push((fp(2, 1), c.contour, c.max_nod, false));
     }
     if let Some(m) = &refine.lips {
-        features.push((fp(8, 1), m.upper, m.max_nod));
-        features.push((fp(8, 2), m.lower, m.max_nod));
+        features.push((fp(8, 1), m.upper, m.max_nod, false));
+        features.push((fp(8, 2), m.lower, m.max_nod, false));
     }
     // The lids lie at the eye corners' depth: a nod moves them with the corners.
     if let Some(m) = &refine.lids {
-        features.push((fp(3, 3), m.lower, f32::INFINITY));
-        features.push((fp(3, 4), m.lower, f32::INFINITY));
+        features.push((fp(3, 3), m.lower, f32::INFINITY, false));
+        features.push((fp(3, 4), m.lower, f32::INFINITY, false));
     }
-    // The brows that tracking moved follow their own patch (a drawn brow); those it left at
-    // their landmarks (smooth shading, or a patch that did not track back) follow the ridge.
+    // The brows that tracking left at their landmarks (smooth shading, or a patch that did not
+    // track back) follow the ridge; those it moved, only further the way it moved them (a
+    // drawn brow's patch can stop short on the mask's shading; the human's outer brows'
+    // ridge reads nothing where the patch follows the brow).
     if let Some(b) = &refine.brows {
-        for id in BROW_POINTS.into_iter().filter(|id| !report.tracked.contains(id)) {
-            features.push((id, b.ridge, b.max_nod));
+        for id in BROW_POINTS {
+            features.push((id, b.ridge, b.max_nod, report.tracked.contains(&id)));
         }
     }
     let (mut through, mut nod) = (forward, None);
@@ -625,23 +640,32 @@ fn contours(scene: &Scene, out: &mut FeaturePoints, report: &mut RefineReport) {
         }
     }
     let back = forward.inverse();
-    for (id, contour, max_nod) in features {
+    for (id, contour, max_nod, further_only) in features {
         let (Some(p), Some(q)) = (neutral.get(id), out.get(id)) else { continue };
         if let Some((n, eyes)) = nod {
             if n.abs() > max_nod * eyes {
-                report.kept.push((id, format!("the head nods ({n:.2} px): the contour moves against the face")));
+                report.keep(id, format!("the head nods ({n:.2} px): the contour moves against the face"));
                 continue;
             }
         }
         let Some((shift, _)) = contour_shift(gn, gc, p, down, mouth, through, &contour) else {
-            report.kept.push((id, "contour not seen or not matched".into()));
+            report.keep(id, "contour not seen or not matched".into());
             continue;
         };
-        let across = (back.transform_point2(q) - p).dot(down.perp());
+        let moved = back.transform_point2(q) - p;
+        if further_only {
+            let seen = moved.dot(down);
+            if !(seen * shift > 0.0 && shift.abs() > seen.abs()) {
+                continue;
+            }
+        }
+        let across = moved.dot(down.perp());
         let target = p + down * shift + down.perp() * across;
         out.set(id, forward.transform_point2(target));
         report.kept.retain(|(k, _)| *k != id);
-        report.tracked.push(id);
+        if !report.tracked.contains(&id) {
+            report.tracked.push(id);
+        }
     }
 }
 
@@ -890,22 +914,24 @@ mod tests {
         assert_eq!(out.get(bottom), Some(Vec2::new(100.0, 133.0)));
     }
 
+    /// A lit ridge from `top` falling linearly to the eye socket at y = 130 (the mask's brow,
+    /// no drawn brow), the socket rising to the lid from 145.
+    fn ridge(top: f32) -> RgbImage {
+        RgbImage::from_fn(200, 200, |_, y| {
+            let y = y as f32;
+            let v = match y {
+                y if y < top => 220.0,
+                y if y < 130.0 => 220.0 - 120.0 * (y - top) / (130.0 - top),
+                y if y < 145.0 => 100.0,
+                y => (100.0 + 4.0 * (y - 145.0)).min(160.0),
+            };
+            image::Rgb([v as u8; 3])
+        })
+    }
+
     #[test]
     fn a_brow_that_tracking_leaves_follows_the_ridge() {
-        // A lit ridge falling linearly to the eye socket at y = 130 (the mask's brow, no drawn
-        // brow), the socket rising to the lid from 145; raised, the ridge's top 15 px higher.
-        let ridge = |top: f32| {
-            RgbImage::from_fn(200, 200, |_, y| {
-                let y = y as f32;
-                let v = match y {
-                    y if y < top => 220.0,
-                    y if y < 130.0 => 220.0 - 120.0 * (y - top) / (130.0 - top),
-                    y if y < 145.0 => 100.0,
-                    y => (100.0 + 4.0 * (y - 145.0)).min(160.0),
-                };
-                image::Rgb([v as u8; 3])
-            })
-        };
+        // Raised: the ridge's top 15 px higher.
         let (a, b) = (Pyramid::new(&ridge(100.0), 3), Pyramid::new(&ridge(85.0), 3));
         let brow = fp(4, 1);
         let neutral = points(&with_rigid(170.0, &[(brow, Vec2::new(100.0, 115.0))]));
@@ -929,6 +955,45 @@ mod tests {
         let (out, _) =
             refine_points(&a, &neutral, &b, &neutral, Affine2::IDENTITY, &RefineOptions { brows: None, ..opts });
         assert_eq!(out.get(brow), Some(Vec2::new(100.0, 115.0)));
+    }
+
+    #[test]
+    fn the_ridge_only_carries_a_tracked_brow_further() {
+        // The ridge reads the brow 15 px up (to y = 100); tracking had moved it first.
+        let (a, b) = (Pyramid::new(&ridge(100.0), 3), Pyramid::new(&ridge(85.0), 3));
+        let brow = fp(4, 1);
+        let neutral = points(&with_rigid(170.0, &[(brow, Vec2::new(100.0, 115.0))]));
+        let opts = RefineOptions {
+            chin: None,
+            lips: None,
+            lids: None,
+            chin_tracked_registration: false,
+            ..RefineOptions::default()
+        };
+        let run = |tracked_y: f32| {
+            let mut out = neutral.clone();
+            out.set(brow, Vec2::new(100.0, tracked_y));
+            let mut report = RefineReport { tracked: vec![brow], kept: Vec::new() };
+            let scene = Scene {
+                neutral_pyramid: &a,
+                neutral: &neutral,
+                current_pyramid: &b,
+                current: &neutral,
+                forward: Affine2::IDENTITY,
+                linear: Mat2::IDENTITY,
+                radius: 8.0,
+                opts: &opts,
+            };
+            contours(&scene, &mut out, &mut report);
+            assert_eq!((report.tracked.as_slice(), report.kept.len()), ([brow].as_slice(), 0), "{report:?}");
+            out.get(brow).unwrap().y
+        };
+        // Tracked 5 px up: the ridge carries it on.
+        let y = run(110.0);
+        assert!((y - 100.0).abs() < 1.5, "{y}");
+        // Tracked 20 px up (further than the ridge) or 3 px down (against it): it stays.
+        assert_eq!(run(95.0), 95.0);
+        assert_eq!(run(118.0), 118.0);
     }
 
     #[test]
