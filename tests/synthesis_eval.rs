@@ -56,12 +56,15 @@ fn builtin_set_keeps_its_floor() {
     // edges and the lower lids' skin side (`estimate::lids`, session 13): 25 -> 26 within,
     // 19 -> 17 spurious (eyelids 4 -> 5 within, 7 -> 5 spurious; the blink's close_b_r 0.31 ->
     // 0.82). Head pitch only with the tracked points' nod (`RefineOptions::pitch_min_nod`,
-    // session 13): 17 -> 14 spurious (head 5 -> 2: corners_up, smile_brows, smile_yawed).
+    // session 13): 17 -> 14 spurious (head 5 -> 2: corners_up, smile_brows, smile_yawed). The
+    // brows by the brow ridge's shading (`estimate::brows`, session 13): 26 -> 40 within, brows
+    // raise 0 -> 14 of 16 (median gain 0.26 -> 1.09).
     check(
         &r,
-        26,
+        40,
         14,
         &[
+            ("brows raise", 14, 0),
             ("gaze", 4, 0),
             ("eyelids", 5, 5),
             ("head", 5, 2),
@@ -79,8 +82,10 @@ fn heldout_set_keeps_its_floor() {
     assert_eq!(r.summary().driven, 24);
     // Before: 11 within, 33 spurious (gaze 28, eyelids 0 of 4 within); 13 -> 15 within with the
     // lip corners by correlation search (22 Dec 2026); 10 -> 9 spurious with the upper lids by
-    // their edges (session 13), 9 -> 8 with head pitch only where the tracked points nod.
-    check(&r, 15, 8, &[("gaze", 4, 0), ("eyelids", 2, 6), ("head", 6, 0)]);
+    // their edges (session 13), 9 -> 8 with head pitch only where the tracked points nod; 15 ->
+    // 18 within with the brows by the brow ridge's shading (`estimate::brows`, session 13:
+    // brows_yawed 0.10-0.24 -> 0.73-1.09).
+    check(&r, 18, 8, &[("brows raise", 3, 0), ("gaze", 4, 0), ("eyelids", 2, 6), ("head", 6, 0)]);
 }
 
 // The human sample (samples/human.wrl): drawn brows and lip line that patch tracking against
@@ -103,13 +108,16 @@ fn human_builtin_set_keeps_its_floor() {
     // session 13): 12 -> 8 spurious (squeeze's and brows_squeeze's eyeball pitch). The upper
     // lids by their edges (session 13): eyelids 1 -> 2 spurious: look_down's upper lids read
     // 190 / 198 where the iris model's read 174 on one eye; the human's rig does lower its
-    // lids by 98 units when it looks down (the oracle), the edge reads about twice that.
+    // lids by 98 units when it looks down (the oracle), the edge reads about twice that. The
+    // brow ridge's shading (`estimate::brows`, session 13) where tracking leaves a brow (the
+    // small rolled face's inner brows, 0.01 -> 0.9) or stops short: 36 -> 43 within, brows
+    // raise 9 -> 16 of 16.
     check(
         &r,
-        36,
+        43,
         9,
         &[
-            ("brows raise", 9, 0),
+            ("brows raise", 16, 0),
             ("brows squeeze", 2, 0),
             ("eyelids", 7, 2),
             ("lip stretch/squeeze", 6, 0),
@@ -124,7 +132,7 @@ fn human_heldout_set_keeps_its_floor() {
     // 12 -> 10 spurious with the lower lids by their edges (`estimate::lids`, session 12); 10 -> 6
     // with the upper lids by theirs (session 13), 6 -> 5 with head pitch only where the tracked
     // points nod (look_up_yawed's).
-    check(&r, 18, 5, &[("head", 6, 0)]);
+    check(&r, 18, 5, &[("brows raise", 3, 0), ("head", 6, 0)]);
 }
 
 /// The expression groups the oracle's points carry (it has no iris and no head pose).
