@@ -998,7 +998,7 @@ mod tests {
         let run = |tracked_y: f32| {
             let mut out = neutral.clone();
             out.set(brow, Vec2::new(100.0, tracked_y));
-            let mut report = RefineReport { tracked: vec![brow], kept: Vec::new() };
+            let mut report = RefineReport { tracked: vec![brow], ..RefineReport::default() };
             let scene = Scene {
                 neutral_pyramid: &a,
                 neutral: &neutral,
