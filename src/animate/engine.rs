@@ -23,7 +23,7 @@ use super::clock::{Interpolation, Timeline};
 use super::deform::{self, CompiledMesh};
 use super::fit::{self, Fit};
 use super::highlevel::HighLevelMix;
-use super::normals::{CreaseScratch, CreaseTable, NormalCache};
+use super::normals::{CreaseScratch, CreaseTable, NormalCache, Recomputed};
 use super::state::{FapState, Origin, StreamMemory};
 use super::transform::{self, DrivenField};
 use super::{AnimateError, FitScope, LrCopy, Options};
@@ -103,6 +103,8 @@ struct Rig {
     crease_angles: Vec<f32>,
     instances: Vec<(usize, Option<usize>)>,
     nodes: Vec<crate::face::TransformNode>,
+    /// Each Transform's authored local matrix (the undriven ones are copied each frame).
+    authored_locals: Vec<Mat4>,
     order: Vec<usize>,
     /// Per Transform: handed off (see [`Engine::with_handed_off`]): left at its authored
     /// fields, its drives reported instead.
@@ -114,7 +116,7 @@ struct GeomState {
     /// Current local positions.
     pos: Vec<Vec3A>,
     /// Summed FaceDefMesh displacement of this frame per movable vertex (parallel to the
-    /// rig's `movable`), zero outside a frame.
+    /// rig's `movable`, padded with zeros to [`acc_len`]), zero outside a frame.
     acc: Vec<Vec3A>,
     /// Stamp of the frame in which a sent low-level FAP moved the movable vertex.
     priority: Vec<u32>,
@@ -125,8 +127,10 @@ struct GeomState {
     /// has one slot per movable vertex (filled without a branch per vertex).
     dirty: Vec<u32>,
     dirty_len: usize,
-    /// Vertices whose normal was recomputed this frame.
+    /// Vertices whose normal was recomputed this frame: `changed`, or every vertex of the
+    /// normal cache's region when `changed_region` (not copied into `changed`).
     changed: Vec<u32>,
+    changed_region: bool,
     normals: NormalCache,
 }
 
@@ -338,13 +342,14 @@ impl Engine {
             .zip(movable.iter())
             .map(|((g, pos), m)| GeomState {
                 pos: pos.clone(),
-                acc: vec![Vec3A::ZERO; m.len()],
+                acc: vec![Vec3A::ZERO; acc_len(m.len())],
                 priority: vec![0; m.len()],
                 active: false,
                 was_active: false,
                 dirty: vec![0; m.len()],
                 dirty_len: 0,
                 changed: Vec::new(),
+                changed_region: false,
                 normals: NormalCache::with_region(pos, &g.triangles, m),
             })
             .collect::<Vec<_>>();
@@ -371,6 +376,7 @@ impl Engine {
             crease_angles: avatar.geometries.iter().map(|g| g.crease_angle).collect(),
             instances,
             nodes: avatar.transforms.clone(),
+            authored_locals: transform::authored_local_matrices(&avatar.transforms),
             order,
             handed_off: handed,
         };
@@ -499,7 +505,8 @@ impl Engine {
         drives_into(rig, state, &mut sc.drives);
         hand_off(rig, &mut sc.drives, &mut sc.handed);
         if !rig.nodes.is_empty() {
-            transform::driven_local_matrices_into(
+            transform::driven_local_matrices_from(
+                &rig.authored_locals,
                 &rig.nodes,
                 &sc.drives,
                 rig.options.transform_mode,
@@ -533,6 +540,7 @@ impl Engine {
         for (gi, g) in sc.geoms.iter_mut().enumerate() {
             g.dirty_len = 0;
             g.changed.clear();
+            g.changed_region = false;
             let direct = sc.direct.get(gi).copied().flatten().and_then(|i| sc.pose.meshes.get_mut(i));
             let (out_pos, out_normals): (&mut [Vec3], &mut [Vec3]) = match direct {
                 Some(o) => (&mut o.positions, &mut o.normals),
@@ -543,7 +551,7 @@ impl Engine {
             else {
                 continue;
             };
-            let GeomState { pos, acc, dirty, dirty_len, changed, normals, active, was_active, .. } = g;
+            let GeomState { pos, acc, dirty, dirty_len, changed, changed_region, normals, active, was_active, .. } = g;
             // A geometry no table moved in this frame nor in the previous one is at rest.
             if *active || *was_active {
                 // Every movable vertex: neutral + this frame's sum (zero if no row reached
@@ -570,11 +578,12 @@ impl Engine {
                 *dirty_len = len;
             }
             *was_active = std::mem::take(active);
-            normals.update_with(pos, dirty.get(..*dirty_len).unwrap_or(&[]), changed, |v, n| {
+            let recomputed = normals.update_lazy(pos, dirty.get(..*dirty_len).unwrap_or(&[]), changed, |v, n| {
                 if let Some(o) = out_normals.get_mut(v as usize) {
                     *o = n.into();
                 }
             });
+            *changed_region = recomputed == Recomputed::Region;
         }
         for (i, &(gi, parent)) in rig.instances.iter().enumerate() {
             if sc.direct.get(gi) == Some(&Some(i)) {
@@ -592,11 +601,12 @@ impl Engine {
             match *last {
                 Some((w, nm)) if w == m && out.positions.len() == g.pos.len() => {
                     let dirty = g.dirty.get(..g.dirty_len).unwrap_or(&[]);
+                    let changed = if g.changed_region { g.normals.region_vertices() } else { &g.changed[..] };
                     if m == Mat4::IDENTITY {
                         // A mesh in its parent's frame (the usual case): the product by the
                         // identity is the vector itself (up to the sign of a zero).
                         copy_at(dirty, &g.pos, &mut out.positions);
-                        copy_at(&g.changed, normal_src, &mut out.normals);
+                        copy_at(changed, normal_src, &mut out.normals);
                         continue;
                     }
                     for &v in dirty {
@@ -604,7 +614,7 @@ impl Engine {
                             *o = m.transform_point3a(p).into();
                         }
                     }
-                    for &v in &g.changed {
+                    for &v in changed {
                         if let (Some(o), Some(&n)) = (out.normals.get_mut(v as usize), normal_src.get(v as usize)) {
                             *o = nm.apply(n);
                         }
@@ -783,10 +793,37 @@ fn hand_off(rig: &Rig, drives: &mut Vec<DrivenField>, handed: &mut Vec<DrivenFie
     });
 }
 
+/// Length of a geometry's accumulator for `movable` vertices: the next power of two (at least
+/// [`MIN_ACC`]), so that [`accumulate_slope`] can mask its row indices into a fixed-size array
+/// instead of checking each against the length. The padding stays zero (no row names it).
+fn acc_len(movable: usize) -> usize {
+    movable.max(MIN_ACC).checked_next_power_of_two().unwrap_or(movable)
+}
+
+/// Smallest accumulator length ([`acc_len`]).
+const MIN_ACC: usize = 16;
+
 /// Add `slope * f` of every row to its movable vertex's sum: [`accumulate`]'s plain mode for
-/// an interval with a border at 0 ([`CompiledMesh::from_zero`]).
+/// an interval with a border at 0 ([`CompiledMesh::from_zero`]). An accumulator of a power-of-
+/// two length up to 2^24 ([`acc_len`]) takes [`slope_rows`], whose indices need no bounds
+/// check (an index past `acc` would wrap there; the engine builds none), others the checked
+/// loop (which skips such indices).
 #[inline]
 fn accumulate_slope(acc: &mut [Vec3A], index: &[u32], slope: &[Vec3A], f: f32) {
+    macro_rules! sized {
+        ($($n:literal)*) => {
+            match acc.len() {
+                $($n => {
+                    if let Ok(a) = <&mut [Vec3A; $n]>::try_from(&mut *acc) {
+                        return slope_rows(a, index, slope, f);
+                    }
+                })*
+                _ => {}
+            }
+        };
+    }
+    sized!(16 32 64 128 256 512 1024 2048 4096 8192 16384 32768 65536 131072 262144 524288 1048576
+        2097152 4194304 8388608 16777216);
     let (i2, d2) = (index.chunks_exact(2), slope.chunks_exact(2));
     let pairs = i2.len().min(d2.len());
     for (i, d) in i2.zip(d2) {
@@ -800,6 +837,32 @@ fn accumulate_slope(acc: &mut [Vec3A], index: &[u32], slope: &[Vec3A], f: f32) {
     }
     for (&v, &d) in index.iter().zip(slope).skip(2 * pairs) {
         if let Some(a) = acc.get_mut(v as usize) {
+            *a += d * f;
+        }
+    }
+}
+
+/// [`accumulate_slope`] into an accumulator of `N` (a power of two) slots: each index is
+/// masked by `N - 1`, which the compiler sees is in bounds, so the loop has no length check
+/// per row (the human's face rows: 10.7 -> 8.7 instructions a row). The engine's indices are below the
+/// geometry's movable count, itself at most `N`, so the mask never changes one; the same
+/// products and sums in row order as the checked loop, so the same bits.
+#[inline(never)]
+fn slope_rows<const N: usize>(acc: &mut [Vec3A; N], index: &[u32], slope: &[Vec3A], f: f32) {
+    let mask = N.wrapping_sub(1);
+    let (i2, d2) = (index.chunks_exact(2), slope.chunks_exact(2));
+    let pairs = i2.len().min(d2.len());
+    for (i, d) in i2.zip(d2) {
+        let (&[i0, i1], &[d0, d1]) = (i, d) else { continue };
+        if let Some(a) = acc.get_mut(i0 as usize & mask) {
+            *a += d0 * f;
+        }
+        if let Some(a) = acc.get_mut(i1 as usize & mask) {
+            *a += d1 * f;
+        }
+    }
+    for (&v, &d) in index.iter().zip(slope).skip(2 * pairs) {
+        if let Some(a) = acc.get_mut(v as usize & mask) {
             *a += d * f;
         }
     }

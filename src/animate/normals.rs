@@ -213,15 +213,35 @@ impl NormalCache {
         positions: &[Vec3A],
         dirty: &[u32],
         changed: &mut Vec<u32>,
-        mut sink: impl FnMut(u32, Vec3A),
+        sink: impl FnMut(u32, Vec3A),
     ) {
+        if self.update_lazy(positions, dirty, changed, sink) == Recomputed::Region {
+            changed.extend_from_slice(&self.verts);
+        }
+    }
+
+    /// The vertices of the region (the corners of the triangles that can move), ascending:
+    /// the normals a [`Recomputed::Region`] update recomputed.
+    pub fn region_vertices(&self) -> &[u32] {
+        &self.verts
+    }
+
+    /// [`NormalCache::update_with`], except that an update that recomputed the whole region
+    /// pushes nothing onto `changed` and returns [`Recomputed::Region`]: the recomputed
+    /// vertices are then [`NormalCache::region_vertices`] (not copied each frame).
+    pub fn update_lazy(
+        &mut self,
+        positions: &[Vec3A],
+        dirty: &[u32],
+        changed: &mut Vec<u32>,
+        mut sink: impl FnMut(u32, Vec3A),
+    ) -> Recomputed {
         if dirty.is_empty() {
-            return;
+            return Recomputed::Listed;
         }
         if dirty.len().saturating_mul(REGION_PASS_DENOMINATOR) > self.verts.len() {
             self.region_pass(positions, &mut sink);
-            changed.extend_from_slice(&self.verts);
-            return;
+            return Recomputed::Region;
         }
         self.next_stamp();
         let stamp = self.stamp;
@@ -271,6 +291,7 @@ impl NormalCache {
                 sink(v, n);
             }
         }
+        Recomputed::Listed
     }
 
     /// Every region triangle, scattered in ascending order onto `fixed`, then normalised:
@@ -334,6 +355,15 @@ impl NormalCache {
             }
         }
     }
+}
+
+/// Which vertices' normals an update recomputed ([`NormalCache::update_lazy`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Recomputed {
+    /// Those it pushed onto `changed` (none if nothing was dirty).
+    Listed,
+    /// Every region vertex ([`NormalCache::region_vertices`]); nothing was pushed.
+    Region,
 }
 
 /// A region larger than this many times the dirty set takes the one-ring walk.
@@ -653,5 +683,37 @@ mod tests {
                 assert!((Vec3::from(*x) - y).abs().max_element() < 1e-5, "step {step}");
             }
         }
+    }
+
+    /// `update_lazy` recomputes what `update` does and names the same vertices: a one-ring
+    /// update lists them, a region pass returns `Region` with the region's vertices.
+    #[test]
+    fn lazy_update_names_the_same_vertices() {
+        let (mut p, t) = grid(9);
+        let a = |p: &[Vec3]| p.iter().map(|&v| Vec3A::from(v)).collect::<Vec<_>>();
+        let movable: Vec<u32> = vec![10, 11, 12, 19, 20, 21, 40];
+        let mut eager = NormalCache::with_region(&a(&p), &t, &movable);
+        let mut lazy = eager.clone();
+        let mut regions = 0;
+        for step in 0..4 {
+            let moved: Vec<u32> = if step % 2 == 0 { vec![movable[step]] } else { movable.clone() };
+            for &m in &moved {
+                p[m as usize] += Vec3::new(0.05, 0.1 * step as f32, -0.2);
+            }
+            let (mut want, mut got, mut sunk) = (Vec::new(), Vec::new(), Vec::new());
+            eager.update(&a(&p), &moved, &mut want);
+            let r = lazy.update_lazy(&a(&p), &moved, &mut got, |v, _| sunk.push(v));
+            if r == Recomputed::Region {
+                assert!(got.is_empty(), "step {step}");
+                got.extend_from_slice(lazy.region_vertices());
+                regions += 1;
+            }
+            assert!(!want.is_empty(), "step {step}");
+            assert_eq!(got, want, "step {step}");
+            assert_eq!(sunk.len(), want.len(), "step {step}");
+            assert_eq!(lazy.normals(), eager.normals(), "step {step}");
+        }
+        assert_eq!(regions, 2, "the all-movable steps take the region pass");
+        assert_eq!(lazy.update_lazy(&a(&p), &[], &mut Vec::new(), |_, _| {}), Recomputed::Listed);
     }
 }

@@ -181,19 +181,56 @@ pub fn driven_local_matrices_into(
 ) {
     accumulate(nodes.len(), drives, scale, &mut scratch.acc);
     out.clear();
-    out.extend(nodes.iter().zip(scratch.acc.iter()).map(|(node, a)| {
-        let (rotation, translation, scale) = driven_fields(node, a, mode);
-        TransformNode {
-            name: None,
-            parent: None,
-            translation,
-            rotation,
-            scale,
-            scale_orientation: node.scale_orientation,
-            center: node.center,
+    out.extend(nodes.iter().zip(scratch.acc.iter()).map(|(node, a)| driven_local(node, a, mode)));
+}
+
+/// The local matrix of `node` with the accumulated drives `a` applied.
+fn driven_local(node: &TransformNode, a: &Accum, mode: TransformMode) -> Mat4 {
+    let (rotation, translation, scale) = driven_fields(node, a, mode);
+    TransformNode {
+        name: None,
+        parent: None,
+        translation,
+        rotation,
+        scale,
+        scale_orientation: node.scale_orientation,
+        center: node.center,
+    }
+    .local_matrix()
+}
+
+/// The authored local matrix of every Transform (no drive applied): the cache that
+/// [`driven_local_matrices_from`] starts from.
+pub fn authored_local_matrices(nodes: &[TransformNode]) -> Vec<Mat4> {
+    nodes.iter().map(TransformNode::local_matrix).collect()
+}
+
+/// [`driven_local_matrices_into`], computing only the matrices of the Transforms that a drive
+/// names: the others are copied from `authored` ([`authored_local_matrices`] of the same
+/// `nodes`), which are the same bits, since a Transform no drive names keeps its authored
+/// fields in either [`TransformMode`]. A face frame drives a few Transforms (the eyes, the
+/// head) of a hierarchy that can hold a whole body.
+pub fn driven_local_matrices_from(
+    authored: &[Mat4],
+    nodes: &[TransformNode],
+    drives: &[DrivenField],
+    mode: TransformMode,
+    scale: ScaleReading,
+    scratch: &mut TransformScratch,
+    out: &mut Vec<Mat4>,
+) {
+    if authored.len() != nodes.len() {
+        driven_local_matrices_into(nodes, drives, mode, scale, scratch, out);
+        return;
+    }
+    accumulate(nodes.len(), drives, scale, &mut scratch.acc);
+    out.clear();
+    out.extend_from_slice(authored);
+    for ((o, node), a) in out.iter_mut().zip(nodes).zip(scratch.acc.iter()) {
+        if *a != Accum::default() {
+            *o = driven_local(node, a, mode);
         }
-        .local_matrix()
-    }));
+    }
 }
 
 /// Parents-first order of a Transform forest, or the index of a transform whose parent
@@ -264,6 +301,56 @@ mod tests {
 
     fn close(a: Vec3, b: Vec3) -> bool {
         (a - b).abs().max_element() < 1e-5
+    }
+
+    /// The cached path gives every local matrix bit for bit as the full recomputation, in
+    /// both modes, with drives on some Transforms, on none, and at amount 0.
+    #[test]
+    fn cached_locals_equal_full_recomputation() {
+        let mut nodes = head_and_eye();
+        nodes.push(TransformNode {
+            parent: Some(0),
+            rotation: Quat::from_rotation_x(0.3),
+            scale: Vec3::new(1.0, 2.0, 0.5),
+            center: Vec3::new(-0.3, 0.2, 0.5),
+            ..Default::default()
+        });
+        let authored = authored_local_matrices(&nodes);
+        let rot = TransformDef::Rotation { axis: Vec3::new(0.0, 1.0, 0.2), angle_factor: 1.5 };
+        let cases: Vec<Vec<DrivenField>> = vec![
+            vec![],
+            vec![DrivenField { transform: 1, def: rot, amount: 0.25 }],
+            vec![
+                DrivenField { transform: 2, def: rot, amount: -0.5 },
+                DrivenField { transform: 2, def: TransformDef::Translation(Vec3::X), amount: 0.0 },
+                DrivenField { transform: 0, def: TransformDef::Scale(Vec3::new(0.1, 0.0, 0.2)), amount: 3.0 },
+            ],
+        ];
+        let bits = |m: &[Mat4]| m.iter().flat_map(|m| m.to_cols_array().map(f32::to_bits)).collect::<Vec<_>>();
+        let mut out = Vec::new();
+        for drives in &cases {
+            for mode in [TransformMode::Compose, TransformMode::Replace] {
+                for scale in [ScaleReading::Offset, ScaleReading::Factor] {
+                    let want = driven_local_matrices(&nodes, drives, mode, scale);
+                    let mut scratch = TransformScratch::default();
+                    driven_local_matrices_from(&authored, &nodes, drives, mode, scale, &mut scratch, &mut out);
+                    assert_eq!(bits(&out), bits(&want), "{drives:?} {mode:?} {scale:?}");
+                }
+            }
+        }
+        // A cache of the wrong length falls back to the full computation.
+        let mut scratch = TransformScratch::default();
+        driven_local_matrices_from(
+            &[],
+            &nodes,
+            &cases[1],
+            TransformMode::Compose,
+            ScaleReading::Offset,
+            &mut scratch,
+            &mut out,
+        );
+        let want = driven_local_matrices(&nodes, &cases[1], TransformMode::Compose, ScaleReading::Offset);
+        assert_eq!(bits(&out), bits(&want));
     }
 
     #[test]
