@@ -691,7 +691,8 @@ mod tests {
     fn lazy_update_names_the_same_vertices() {
         let (mut p, t) = grid(9);
         let a = |p: &[Vec3]| p.iter().map(|&v| Vec3A::from(v)).collect::<Vec<_>>();
-        let movable: Vec<u32> = vec![10, 11, 12, 19, 20, 21, 40];
+        // Every vertex movable: moving them all takes the region pass, one the one-ring walk.
+        let movable: Vec<u32> = (0..p.len() as u32).collect();
         let mut eager = NormalCache::with_region(&a(&p), &t, &movable);
         let mut lazy = eager.clone();
         let mut regions = 0;
