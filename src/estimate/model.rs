@@ -65,6 +65,8 @@ fn onnx_fast_prelu() -> tract_onnx::Onnx {
 }
 
 #[cfg(feature = "onnx")]
+mod fast_maxpool;
+#[cfg(feature = "onnx")]
 mod fast_prelu;
 mod sample;
 
@@ -111,19 +113,31 @@ impl Net {
             }
             None => builtin,
         };
-        Net::from_bytes(name, data, side, onnx_fast_prelu).map_err(err)
+        Net::from_bytes(name, data, side, onnx_fast_prelu, true).map_err(err)
     }
 
     /// The network in `data` through `loader`, the input fixed to 1 x side x side x 3 (NHWC)
-    /// or, where the graph wants it, 1 x 3 x side x side.
+    /// or, where the graph wants it, 1 x 3 x side x side; with `fast_pools`, its 2x2 stride-2
+    /// max pools as [`fast_maxpool::MaxPool2x2`] once optimised.
     #[cfg(feature = "onnx")]
-    fn from_bytes(name: &'static str, data: &[u8], side: usize, loader: fn() -> tract_onnx::Onnx) -> TractResult<Net> {
+    fn from_bytes(
+        name: &'static str,
+        data: &[u8],
+        side: usize,
+        loader: fn() -> tract_onnx::Onnx,
+        fast_pools: bool,
+    ) -> TractResult<Net> {
         let build = |shape: [usize; 4]| {
             loader()
                 .model_for_read(&mut std::io::Cursor::new(data))
                 .and_then(|m| m.with_input_fact(0, f32::fact(shape).into()))
                 .and_then(|m| m.into_optimized())
-                .and_then(|m| m.into_runnable())
+                .and_then(|mut m| {
+                    if fast_pools {
+                        fast_maxpool::replace_max_pools(&mut m)?;
+                    }
+                    m.into_runnable()
+                })
         };
         // tflite2onnx keeps NHWC for some graphs and transposes others to NCHW.
         match build([1, side, side, 3]) {
@@ -235,8 +249,8 @@ mod tests {
         for (name, data, side) in
             [("iris_landmark", IRIS_LANDMARK_ONNX, 64), ("face_landmark", FACE_LANDMARK_ONNX, 192)]
         {
-            let fast = Net::from_bytes(name, data, side, onnx_fast_prelu).expect("fast");
-            let stock = Net::from_bytes(name, data, side, tract_onnx::onnx).expect("stock");
+            let fast = Net::from_bytes(name, data, side, onnx_fast_prelu, false).expect("fast");
+            let stock = Net::from_bytes(name, data, side, tract_onnx::onnx, false).expect("stock");
             let iffs = |n: &Net| n.plan.model().nodes().iter().filter(|n| n.op().name() == "Iff").count();
             assert_eq!(iffs(&fast), 0, "{name}: every PRelu is one pass");
             assert!(iffs(&stock) > 10, "{name}: tract's own PRelu selects");
@@ -247,6 +261,32 @@ mod tests {
                 assert_eq!(oa.len(), ob.len(), "{name}");
                 let same = oa.iter().zip(ob).all(|(p, q)| p.to_bits() == q.to_bits() || (*p == 0.0 && *q == 0.0));
                 assert!(same, "{name}: outputs differ");
+            }
+        }
+    }
+    /// The one-pass 2x2 max pool gives tract's own outputs, bit for bit, on every model, and
+    /// replaces every pool of Face Mesh and of the iris model.
+    #[test]
+    fn fast_maxpool_matches_tracts_pool() {
+        for (name, data, side) in [
+            ("iris_landmark", IRIS_LANDMARK_ONNX, 64),
+            ("face_landmark", FACE_LANDMARK_ONNX, 192),
+            ("face_detection", FACE_DETECTION_ONNX, 128),
+        ] {
+            let fast = Net::from_bytes(name, data, side, onnx_fast_prelu, true).expect("fast");
+            let stock = Net::from_bytes(name, data, side, onnx_fast_prelu, false).expect("stock");
+            let count = |n: &Net, op: &str| n.plan.model().nodes().iter().filter(|n| n.op().name() == op).count();
+            if name != "face_detection" {
+                assert_eq!(count(&fast, "OptMaxPool"), 0, "{name}: every pool replaced");
+                assert!(count(&fast, "MaxPool2x2") > 0 && count(&stock, "OptMaxPool") > 0, "{name}: pools");
+            }
+            assert_eq!(count(&fast, "MaxPool2x2") + count(&fast, "OptMaxPool"), count(&stock, "OptMaxPool"), "{name}");
+            let x = input(side * side * 3);
+            let (a, b) = (fast.run(x.clone()).expect("run"), stock.run(x).expect("run"));
+            assert_eq!(a.len(), b.len(), "{name}");
+            for (oa, ob) in a.iter().zip(&b) {
+                assert_eq!(oa.len(), ob.len(), "{name}");
+                assert!(oa.iter().zip(ob).all(|(p, q)| p.to_bits() == q.to_bits()), "{name}: outputs differ");
             }
         }
     }
