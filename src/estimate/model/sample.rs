@@ -31,6 +31,7 @@ pub(super) fn sample_rgb_into(
         raw.get(i).map_or(0.0, |&v| f32::from(v))
     };
     let stride = (iw.max(0) as usize) * 3;
+    let six = |i: usize| raw.get(i..i + 6).and_then(|s| <&[u8; 6]>::try_from(s).ok());
     for v in 0..side {
         for u in 0..side {
             let uu = if flip_x { (side - 1 - u) as f32 } else { u as f32 };
@@ -40,31 +41,28 @@ pub(super) fn sample_rgb_into(
             let (x, y) = (fx as i64, fy as i64);
             // The four neighbours' bytes when all are inside: rows y and y + 1 from x.
             let inside = x >= 0 && y >= 0 && x + 1 < iw && y + 1 < ih;
-            let quad = if inside {
-                let i = y as usize * stride + x as usize * 3;
-                match (raw.get(i..i + 6), raw.get(i + stride..i + stride + 6)) {
-                    (Some(t), Some(b)) => Some((t, b)),
-                    _ => None,
-                }
-            } else {
-                None
-            };
-            let k = v * side + u;
-            for c in 0..3 {
-                let (p00, p10, p01, p11) = match quad {
-                    Some((t, b)) => (
-                        t.get(c).map_or(0.0, |&q| f32::from(q)),
-                        t.get(c + 3).map_or(0.0, |&q| f32::from(q)),
-                        b.get(c).map_or(0.0, |&q| f32::from(q)),
-                        b.get(c + 3).map_or(0.0, |&q| f32::from(q)),
-                    ),
-                    None => (px(x, y, c), px(x + 1, y, c), px(x, y + 1, c), px(x + 1, y + 1, c)),
-                };
+            let i = if inside { y as usize * stride + x as usize * 3 } else { 0 };
+            let value = |p00: f32, p10: f32, p01: f32, p11: f32| {
                 let top = p00 * (1.0 - ax) + p10 * ax;
                 let bot = p01 * (1.0 - ax) + p11 * ax;
+                lo + (top * (1.0 - ay) + bot * ay) * scale
+            };
+            let rgb: [f32; 3] = match (inside, six(i), six(i + stride)) {
+                (true, Some(t), Some(b)) => {
+                    let f = |q: u8| f32::from(q);
+                    [
+                        value(f(t[0]), f(t[3]), f(b[0]), f(b[3])),
+                        value(f(t[1]), f(t[4]), f(b[1]), f(b[4])),
+                        value(f(t[2]), f(t[5]), f(b[2]), f(b[5])),
+                    ]
+                }
+                _ => [0, 1, 2].map(|c| value(px(x, y, c), px(x + 1, y, c), px(x, y + 1, c), px(x + 1, y + 1, c))),
+            };
+            let k = v * side + u;
+            for (c, value) in rgb.into_iter().enumerate() {
                 let slot = if planar { c * plane + k } else { k * 3 + c };
                 if let Some(o) = out.get_mut(slot) {
-                    *o = lo + (top * (1.0 - ay) + bot * ay) * scale;
+                    *o = value;
                 }
             }
         }
