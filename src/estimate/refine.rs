@@ -185,7 +185,9 @@ impl Grey {
         if !(p.x >= 0.0 && p.y >= 0.0 && p.x <= (self.width - 1) as f32 && p.y <= (self.height - 1) as f32) {
             return None;
         }
-        let (x0, y0) = (p.x.floor() as usize, p.y.floor() as usize);
+        // Non-negative here, so truncation is the floor (`f32::floor` is a libm call on the
+        // baseline x86-64 target: 6 % of a tracked video's instructions).
+        let (x0, y0) = (p.x as usize, p.y as usize);
         let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(self.height - 1));
         let (fx, fy) = (p.x - x0 as f32, p.y - y0 as f32);
         let top = self.at(x0, y0) * (1.0 - fx) + self.at(x1, y0) * fx;
