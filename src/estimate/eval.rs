@@ -184,18 +184,23 @@ pub fn evaluate(est: &Estimator, faces: &[AnnotatedFace]) -> EvalReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimate::annotations::parse_dlib_xml;
-    use std::path::Path;
 
     #[test]
     fn maps_dlib_parts_to_feature_points() {
-        let xml = "<images>\n<image file='a.jpg'>\n<box top='10' left='20' width='30' height='40'>\n\
-                   <part name='36' x='25' y='20'/>\n<part name='45' x='45' y='20'/>\n<part name='08' x='35' y='48'/>\n\
-                   </box>\n</image>\n</images>\n";
-        let f = parse_dlib_xml(xml, Path::new("t.xml"), Path::new(".")).unwrap();
-        assert_eq!(interocular(&f[0]), Some(20.0));
-        let p = dlib_points(&f[0]);
+        let mut parts = vec![None; 68];
+        parts[36] = Some(Vec2::new(25.0, 20.0));
+        parts[45] = Some(Vec2::new(45.0, 20.0));
+        parts[8] = Some(Vec2::new(35.0, 48.0));
+        parts[37] = Some(Vec2::new(28.0, 18.0));
+        parts[38] = Some(Vec2::new(32.0, 18.0));
+        let face =
+            AnnotatedFace { image: "a.jpg".into(), rect: Rect { x0: 20.0, y0: 10.0, x1: 50.0, y1: 50.0 }, parts };
+        assert_eq!(interocular(&face), Some(20.0));
+        let p = dlib_points(&face);
         assert_eq!(p.get(fp(2, 1)), Some(Vec2::new(35.0, 48.0)));
         assert_eq!(p.get(fp(3, 8)), Some(Vec2::new(25.0, 20.0)));
+        // A lid centre is the mean of its two lid points; a point with a part missing is left out.
+        assert_eq!(p.get(fp(3, 2)), Some(Vec2::new(30.0, 18.0)));
+        assert_eq!(p.get(fp(3, 4)), None);
     }
 }
