@@ -204,10 +204,7 @@ const IMAGE_EXTENSIONS: [&str; 6] = ["png", "jpg", "jpeg", "PNG", "JPG", "JPEG"]
 
 /// The face of one PTS file, its image found beside it under the same stem.
 pub fn read_pts_face(path: &Path, origin: PtsOrigin) -> Result<AnnotatedFace, EstimateError> {
-    let bytes = crate::io::read_file(path)?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| EstimateError::PointsFile { path: path.to_path_buf(), reason: format!("not UTF-8: {e}") })?;
-    let points = parse_pts(&text, path, origin)?;
+    let points = parse_pts(&read_text(path)?, path, origin)?;
     if points.len() != POINTS_68 {
         return Err(EstimateError::PointsFile {
             path: path.to_path_buf(),
@@ -231,10 +228,14 @@ fn bounding_box(points: &[Vec2]) -> Rect {
 
 /// The faces of a dlib XML file (images beside it).
 pub fn read_dlib_xml(path: &Path) -> Result<Vec<AnnotatedFace>, EstimateError> {
-    let text = String::from_utf8(crate::io::read_file(path)?)
-        .map_err(|_| EstimateError::PointsFile { path: path.to_path_buf(), reason: "not UTF-8".into() })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
-    parse_dlib_xml(&text, path, &dir)
+    parse_dlib_xml(&read_text(path)?, path, &dir)
+}
+
+/// An annotation file's text; an error names the file and where its bytes stop being UTF-8.
+fn read_text(path: &Path) -> Result<String, EstimateError> {
+    String::from_utf8(crate::io::read_file(path)?)
+        .map_err(|e| EstimateError::PointsFile { path: path.to_path_buf(), reason: format!("not UTF-8: {e}") })
 }
 
 /// The PTS files of a folder (not its subfolders), sorted by name.
